@@ -1,0 +1,19 @@
+"""sb3_plume: odour source localization with recurrent TD3 as a Stable-Baselines3 plugin.
+
+Importing the package registers the Gymnasium env ``sb3_plume/PlumeTracking-v0``.
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+try:
+    __version__ = version("sb3_plume")
+except PackageNotFoundError:  # running from a source tree that is not installed
+    __version__ = "0.0.0"
+
+from sb3_plume.envs import register_envs
+
+register_envs()
+
+# Algorithm exports (sb3_plume.recurrent_td3) are added here when that package lands.
+
+__all__ = ["__version__", "register_envs"]

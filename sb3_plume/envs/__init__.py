@@ -2,6 +2,9 @@
 
 import gymnasium as gym
 
+from sb3_plume.envs.plume_tracking import PlumeTrackingEnv
+from sb3_plume.envs.task import PlumeTask, TaskConfig
+
 PLUME_TRACKING_ID = "sb3_plume/PlumeTracking-v0"
 
 
@@ -11,4 +14,4 @@ def register_envs() -> None:
         gym.register(id=PLUME_TRACKING_ID, entry_point="sb3_plume.envs.plume_tracking:PlumeTrackingEnv")
 
 
-__all__ = ["PLUME_TRACKING_ID", "register_envs"]
+__all__ = ["PLUME_TRACKING_ID", "PlumeTask", "PlumeTrackingEnv", "TaskConfig", "register_envs"]

@@ -1,0 +1,1 @@
+"""The ``sb3_plume`` command line."""

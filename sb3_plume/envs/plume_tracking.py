@@ -1,0 +1,197 @@
+"""The odour plume tracking env of the paper (sections III-B and V-A) on the F02 filament simulator."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from sb3_plume.envs.task import PlumeTask, TaskConfig
+from sb3_plume.simulator import PlumeConfig
+
+
+class PlumeTrackingEnv(gym.Env):
+    """
+    ## Description
+
+    A mobile robot moving at 1 m/s in a 100 m x 100 m area must find an odour source from what it senses
+    at its own position: the wind (anemometer), whether the odour concentration exceeds a threshold
+    (chemical sensor) and its own heading. The plume is the filament model of Farrell et al. (2002): a
+    time-varying wind field with noisy boundaries carries meandering, growing odour filaments released
+    10 times per second at the source. The turbulence parameter ``zeta`` sets how much the plume
+    meanders: 2 is the paper's "laminar" case, 5 its "turbulent" one. This is the environment of
+    "Robotic Odor Source Localization via End-to-End Recurrent Deep Reinforcement Learning".
+
+    By default (``zigzag_presearch=True``, the paper's protocol) ``reset`` drives the robot with a
+    crosswind zigzag until its first detection, and the agent takes over from there.
+
+    ## Action Space
+
+    ``Box(-1, 1, (1,), float32)``: the heading change, scaled to [-pi/2, pi/2] rad.
+
+    | Num | Action | Min | Max |
+    |-----|--------|-----|-----|
+    | 0 | relative turn / (pi/2); positive turns clockwise (the paper's convention) | -1 | 1 |
+
+    ## Observation Space
+
+    ``Box((5,), float32)``, the paper's eq. 2:
+
+    | Num | Observation | Min | Max | Unit |
+    |-----|-------------|-----|-----|------|
+    | 0 | vx = v cos(psi), robot velocity | -v | v | m/s |
+    | 1 | vy = v sin(psi) | -v | v | m/s |
+    | 2 | ux, measured wind | -wind_obs_max | wind_obs_max | m/s |
+    | 3 | uy, measured wind | -wind_obs_max | wind_obs_max | m/s |
+    | 4 | delta, time since the last detection / delta_max, 1 before any detection | 0 | 1 | - |
+
+    ## Rewards
+
+    The paper's eq. 4: +1 for a step that ends above the detection threshold, 0 below it, +100 when
+    the source is found, -100 when the robot leaves the area or runs out of time.
+
+    ## Starting State
+
+    A fresh plume: 10 s of wind spin-up and 100 s of release before the robot starts. The robot starts
+    at ``start`` (or uniformly at random, at least ``min_start_distance`` m from the source and
+    ``start_margin`` m inside the walls) with a uniformly random heading; ``reset(options=...)`` can fix
+    ``start``, ``source`` and ``heading`` for one episode.
+
+    ## Episode End
+
+    - Termination: the robot is within 3 m of the source (``info["is_success"] = True``), or it left the
+      area.
+    - Time limit ``max_episode_seconds`` (200 s in training, 400 s in the paper's tests): a terminal
+      failure with -100 when ``timeout_is_terminal`` (the paper), a truncation with -100 otherwise.
+
+    ## Arguments
+
+    ```python
+    >>> import gymnasium as gym
+    >>> import sb3_plume
+    >>> env = gym.make("sb3_plume/PlumeTracking-v0", zeta=5.0, start=(80.0, -40.0), max_episode_seconds=400)
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape
+    (5,)
+
+    ```
+
+    - ``zeta``: turbulence, 0 to 10 (see :class:`sb3_plume.simulator.PlumeConfig` for the calibrated
+      mapping to boundary noise); ``mean_wind``: U0 (m/s); ``source``: (x, y) m
+    - ``start``: (x, y) m or None (random); ``max_episode_seconds``; ``threshold`` (molecules/cm^3)
+    - ``timeout_is_terminal``, ``zigzag_presearch``, ``delta_max``, ``wind_noise_std``,
+      ``sensor_time_constant`` and the rest of :class:`sb3_plume.envs.task.TaskConfig`
+    - ``plume_config``: a full :class:`PlumeConfig`; the keywords above override its fields
+    - ``render_mode``: ``"rgb_array"`` or ``"human"``
+
+    ## Info
+
+    ``position`` (m), ``heading`` (rad), ``wind`` (measured, m/s), ``concentration`` (sensor reading,
+    molecules/cm^3), ``detected``, ``time`` (s since the start, pre-search included),
+    ``time_since_detection`` (s, inf before any), ``presearch_seconds``, ``distance_to_source`` (m),
+    ``source`` (m; for evaluation, not for navigators), ``zeta``, ``is_success``.
+
+    ## Version History
+
+    - v0: initial version (F02 model, coloured boundary noise with gain 0.2 zeta^1.5, threshold 100).
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        zeta: float = 2.0,
+        mean_wind: tuple[float, float] = (1.0, 0.0),
+        source: tuple[float, float] = (20.0, 0.0),
+        start: tuple[float, float] | None = None,
+        max_episode_seconds: float = 200.0,
+        threshold: float = 100.0,
+        timeout_is_terminal: bool = True,
+        zigzag_presearch: bool = True,
+        plume_config: PlumeConfig | None = None,
+        render_mode: str | None = None,
+        **task_kwargs: Any,
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode={render_mode!r} must be None or one of {self.metadata['render_modes']}")
+        base = plume_config if plume_config is not None else PlumeConfig()
+        plume = base.replace(zeta=float(zeta), mean_wind=tuple(map(float, mean_wind)),
+                             source=tuple(map(float, source)))
+        unknown = set(task_kwargs) - set(TaskConfig.__dataclass_fields__)
+        if unknown:
+            raise TypeError(f"unknown keyword arguments {sorted(unknown)!r}")
+        task = TaskConfig(
+            start=None if start is None else (float(start[0]), float(start[1])),
+            max_episode_seconds=float(max_episode_seconds), threshold=float(threshold),
+            timeout_is_terminal=bool(timeout_is_terminal), zigzag_presearch=bool(zigzag_presearch), **task_kwargs,
+        )
+        self.task = PlumeTask(plume, task, n=1)
+        self.render_mode = render_mode
+        v, w = task.speed, task.wind_obs_max
+        self.observation_space = spaces.Box(
+            low=np.array([-v, -v, -w, -w, 0.0], dtype=np.float32),
+            high=np.array([v, v, w, w, 1.0], dtype=np.float32), dtype=np.float32,
+        )
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        self._ids = np.array([0])
+        self._renderer = None
+        self._episode_started = False
+
+    # ------------------------------------------------------------------ public knobs
+    @property
+    def zeta(self) -> float:
+        """Current turbulence parameter of the plume."""
+        return float(self.task.sim.configs[0].zeta)
+
+    def set_zeta(self, zeta: float) -> None:
+        """Change the turbulence (for curricula: call through ``VecEnv.env_method("set_zeta", z)``).
+
+        Takes effect at once in the running plume; the next ``reset`` starts a plume at the new value.
+        """
+        self.task.sim.configure([0], zeta=float(zeta))
+
+    # ------------------------------------------------------------------ Gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self.task.reset(0, self.np_random, options)
+        self._episode_started = True
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), self._info(found=False)
+
+    def step(self, action):
+        if not self._episode_started:
+            raise RuntimeError("call reset() before step()")
+        reward, terminated, truncated, found = self.task.step(np.asarray(action), self._ids)
+        if terminated[0] or truncated[0]:
+            self._episode_started = False
+        if self.render_mode == "human":
+            self.render()
+        return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), self._info(bool(found[0]))
+
+    def _obs(self) -> np.ndarray:
+        return self.task.observation(self._ids)[0]
+
+    def _info(self, found: bool) -> dict[str, Any]:
+        info = self.task.info(0)
+        info["is_success"] = found
+        return info
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        if self._renderer is None:
+            from sb3_plume.envs.rendering import PlumeRenderer
+
+            self._renderer = PlumeRenderer(self.task.plume_config, fps=self.metadata["render_fps"],
+                                           human=self.render_mode == "human")
+        frame = self._renderer.draw(self.task, 0)
+        return frame if self.render_mode == "rgb_array" else None
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None

@@ -1,0 +1,286 @@
+"""The plume-tracking task for a batch of robots: motion, sensing, reward and episode end.
+
+:class:`PlumeTask` holds ``n`` robots, each in its own plume of one :class:`PlumeSimulator`, with the
+episode logic of the paper (section III-B, eq. 2-4) written once over arrays. The Gymnasium env uses it
+with ``n = 1``; the batched vector env with ``n > 1``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sb3_plume.navigators.zigzag import ZigzagNavigator
+from sb3_plume.simulator import PlumeConfig, PlumeSimulator
+
+#: Rewards of the paper's eq. 4.
+REWARD_DETECTION = 1.0
+REWARD_FOUND = 100.0
+REWARD_FAILURE = -100.0
+
+RESET_OPTION_KEYS = frozenset({"start", "source", "heading"})
+
+
+@dataclass(frozen=True)
+class TaskConfig:
+    """Settings of the robot and the episode. Lengths in m, times in s, speeds in m/s.
+
+    :param speed: robot speed v (m/s); the paper's robot moves at a constant 1 m/s
+    :param step_seconds: duration of one env step (s), a whole multiple of the plume's ``filament_dt``
+    :param max_turn: the turn (rad) that action +-1 commands; the paper's range is +-pi/2
+    :param success_radius: the source counts as found within this distance (m)
+    :param max_episode_seconds: time limit T (s): 200 in training, 400 in the paper's tests
+    :param threshold: detection threshold tau on the sensor reading (molecules/cm^3)
+    :param timeout_is_terminal: True (the paper): the time limit is a failure, ``terminated=True`` and
+        -100; False (Gymnasium): ``truncated=True`` and -100
+    :param zigzag_presearch: drive the robot with the zigzag until the first detection inside ``reset``
+        (the paper's protocol); the agent acts from the first detection on
+    :param delta_max: the non-detection period delta is reported as min(delta, delta_max) / delta_max;
+        before the first detection it is 1
+    :param wind_noise_std: std of Gaussian noise added to each measured wind component (m/s)
+    :param wind_obs_max: measured wind components are clipped to +-wind_obs_max (m/s)
+    :param sensor_time_constant: None for an instantaneous sensor, else 1/alpha (s) of the first-order
+        filter dc/dt = alpha (C - c) of F02
+    :param start: fixed start position (m), or None for a uniformly random start
+    :param start_margin: random starts keep this distance from the area walls (m)
+    :param min_start_distance: random starts keep this distance from the source (m)
+    """
+
+    speed: float = 1.0
+    step_seconds: float = 1.0
+    max_turn: float = math.pi / 2
+    success_radius: float = 3.0
+    max_episode_seconds: float = 200.0
+    threshold: float = 100.0
+    timeout_is_terminal: bool = True
+    zigzag_presearch: bool = True
+    delta_max: float = 100.0
+    wind_noise_std: float = 0.0
+    wind_obs_max: float = 10.0
+    sensor_time_constant: float | None = None
+    start: tuple[float, float] | None = None
+    start_margin: float = 5.0
+    min_start_distance: float = 10.0
+
+    def validate(self, plume: PlumeConfig) -> None:
+        """Raise ``ValueError`` naming the first invalid setting and its accepted range."""
+        checks = [
+            ("speed", self.speed, 0.0, 20.0),
+            ("step_seconds", self.step_seconds, 0.0, 60.0),
+            ("max_turn", self.max_turn, 0.0, math.pi),
+            ("success_radius", self.success_radius, 0.0, 50.0),
+            ("max_episode_seconds", self.max_episode_seconds, 0.0, 1e6),
+            ("threshold", self.threshold, 0.0, 1e12),
+            ("delta_max", self.delta_max, 0.0, 1e6),
+            ("wind_obs_max", self.wind_obs_max, 0.0, 1e3),
+        ]
+        for name, value, low, high in checks:
+            if not (math.isfinite(value) and low < value <= high):
+                raise ValueError(f"{name}={value!r} is outside the accepted range ({low}, {high}]")
+        for name, value in (("wind_noise_std", self.wind_noise_std), ("start_margin", self.start_margin),
+                            ("min_start_distance", self.min_start_distance)):
+            if not (math.isfinite(value) and 0.0 <= value <= 1e3):
+                raise ValueError(f"{name}={value!r} is outside the accepted range [0, 1000]")
+        if self.sensor_time_constant is not None and not (
+            math.isfinite(self.sensor_time_constant) and 0.0 < self.sensor_time_constant <= 1e3
+        ):
+            raise ValueError(f"sensor_time_constant={self.sensor_time_constant!r} must be None or in (0, 1000] s")
+        ratio = self.step_seconds / plume.filament_dt
+        if abs(ratio - round(ratio)) > 1e-6:
+            raise ValueError(
+                f"step_seconds={self.step_seconds!r} must be a whole multiple of filament_dt={plume.filament_dt!r} s"
+            )
+        if self.start is not None:
+            plume.check_inside("start", self.start)
+        half_side = 0.5 * min(plume.x_range[1] - plume.x_range[0], plume.y_range[1] - plume.y_range[0])
+        if self.start_margin >= half_side:
+            raise ValueError(f"start_margin={self.start_margin!r} must be below half the area side ({half_side} m)")
+
+
+class PlumeTask:
+    """``n`` robots searching ``n`` independent plumes.
+
+    Action: a turn ``a * max_turn`` with a in [-1, 1]; positive turns clockwise (the paper's convention).
+    The robot turns, then moves ``speed * step_seconds`` metres while the plume advances ``step_seconds``,
+    then senses at its new position.
+    """
+
+    def __init__(self, plume: PlumeConfig, task: TaskConfig, n: int = 1) -> None:
+        task.validate(plume)
+        self.plume_config = plume
+        self.task = task
+        self.n = n
+        self.sim = PlumeSimulator(plume, n_envs=n)
+        self.x = np.zeros(n)
+        self.y = np.zeros(n)
+        self.heading = np.zeros(n)
+        self.time = np.zeros(n)
+        self.last_detection = np.full(n, np.nan)
+        self.reading = np.zeros(n)
+        self.concentration = np.zeros(n)
+        self.detected = np.zeros(n, dtype=bool)
+        self.wind = np.zeros((n, 2))
+        self.measured_wind = np.zeros((n, 2))
+        self.presearch_seconds = np.zeros(n)
+        self.trajectories: list[list[tuple[float, float]]] = [[] for _ in range(n)]
+        self._rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(n)]
+        self._zigzag = ZigzagNavigator(plume.x_range, plume.y_range)
+        tc = task.sensor_time_constant
+        self._filter_gain = 1.0 if tc is None else 1.0 - math.exp(-task.step_seconds / tc)
+
+    # ------------------------------------------------------------------ episode start
+    def reset(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None = None) -> None:
+        """Start a new episode for robot ``i`` with randomness from ``rng`` (the env's ``np_random``).
+
+        ``options`` may hold ``start`` (x, y) m, ``source`` (x, y) m and ``heading`` (rad).
+        """
+        options = dict(options or {})
+        unknown = set(options) - RESET_OPTION_KEYS
+        if unknown:
+            raise ValueError(f"unknown reset options {sorted(unknown)!r}; accepted: {sorted(RESET_OPTION_KEYS)!r}")
+        cfg, task = self.plume_config, self.task
+        self._rngs[i] = rng
+        if options.get("source") is not None:
+            self.sim.configure([i], source=tuple(options["source"]))
+        source = self.sim.source[i]
+        start = options.get("start", task.start)
+        if start is not None:
+            cfg.check_inside("start", start)
+            sx, sy = float(start[0]), float(start[1])
+        else:
+            sx, sy = self._random_start(rng, source)
+        heading = options.get("heading")
+        if heading is not None and not math.isfinite(float(heading)):
+            raise ValueError(f"heading={heading!r} must be a finite angle in rad")
+        self.heading[i] = float(heading) if heading is not None else rng.uniform(-math.pi, math.pi)
+        self.sim.reset([rng], [i])
+        self.x[i], self.y[i] = sx, sy
+        self.time[i] = 0.0
+        self.last_detection[i] = np.nan
+        self.reading[i] = 0.0
+        self.trajectories[i] = [(sx, sy)]
+        self._sense(np.array([i]))
+        self.presearch_seconds[i] = 0.0
+        if task.zigzag_presearch:
+            self._presearch(i)
+
+    def _random_start(self, rng: np.random.Generator, source: np.ndarray) -> tuple[float, float]:
+        (x0, x1), (y0, y1), m = self.plume_config.x_range, self.plume_config.y_range, self.task.start_margin
+        for _ in range(1000):
+            p = rng.uniform([x0 + m, y0 + m], [x1 - m, y1 - m])
+            if np.hypot(*(p - source)) >= self.task.min_start_distance:
+                return float(p[0]), float(p[1])
+        raise ValueError(
+            f"no start position at least min_start_distance={self.task.min_start_distance} m from the source "
+            f"{tuple(source)} and start_margin={m} m inside the walls"
+        )
+
+    def _presearch(self, i: int) -> None:
+        """Zigzag until the first detection, the source, or the time limit (paper section V-B)."""
+        ids = np.array([i])
+        self._zigzag.reset(self.info(i))
+        limit = self.task.max_episode_seconds
+        while not self.detected[i] and self.time[i] < limit - 1e-9 and not self._at_source(ids)[0]:
+            info = self.info(i)
+            target = self._zigzag.heading(info)
+            self._move(ids, np.array([target]))
+        self.presearch_seconds[i] = self.time[i]
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, actions: np.ndarray, ids: np.ndarray | None = None) -> tuple[np.ndarray, ...]:
+        """Apply one action per robot of ``ids`` (default all); return reward, terminated, truncated.
+
+        Rewards (eq. 4): +100 source found, -100 out of the area or out of time, else +1 on a detection.
+        """
+        ids = np.arange(self.n) if ids is None else ids
+        a = np.asarray(actions, dtype=np.float64).reshape(ids.size)
+        if not np.all(np.isfinite(a)):
+            raise ValueError(f"actions={a.tolist()!r} must be finite numbers in [-1, 1]")
+        a = np.clip(a, -1.0, 1.0)
+        # Positive action = clockwise turn (the paper's convention).
+        self._move(ids, self.heading[ids] - a * self.task.max_turn)
+        found = self._at_source(ids)
+        outside = ~self._inside(ids)
+        timeout = (self.time[ids] >= self.task.max_episode_seconds - 1e-9) & ~found & ~outside
+        reward = np.where(self.detected[ids], REWARD_DETECTION, 0.0)
+        reward = np.where(found, REWARD_FOUND, reward)
+        reward = np.where(outside | timeout, REWARD_FAILURE, reward)
+        if self.task.timeout_is_terminal:
+            terminated, truncated = found | outside | timeout, np.zeros(ids.size, dtype=bool)
+        else:
+            terminated, truncated = found | outside, timeout
+        return reward, terminated, truncated, found
+
+    def _move(self, ids: np.ndarray, new_heading: np.ndarray) -> None:
+        task = self.task
+        self.heading[ids] = np.mod(new_heading + math.pi, 2.0 * math.pi) - math.pi
+        step = task.speed * task.step_seconds
+        self.x[ids] += step * np.cos(self.heading[ids])
+        self.y[ids] += step * np.sin(self.heading[ids])
+        self.sim.advance(task.step_seconds, ids)
+        self.time[ids] += task.step_seconds
+        for i in ids:
+            self.trajectories[i].append((float(self.x[i]), float(self.y[i])))
+        self._sense(ids)
+
+    def _sense(self, ids: np.ndarray) -> None:
+        task = self.task
+        conc, wind = self.sim.sense(np.stack([self.x[ids], self.y[ids]], axis=1), ids)
+        self.concentration[ids] = conc
+        # First-order sensor (F02): c <- c + (1 - exp(-alpha dt)) (C - c), exact for C held over the step.
+        self.reading[ids] += self._filter_gain * (conc - self.reading[ids])
+        self.detected[ids] = self.reading[ids] > task.threshold
+        self.last_detection[ids] = np.where(self.detected[ids], self.time[ids], self.last_detection[ids])
+        self.wind[ids] = wind
+        measured = wind
+        if task.wind_noise_std > 0:
+            measured = wind + np.stack([self._rngs[i].normal(0.0, task.wind_noise_std, 2) for i in ids])
+        self.measured_wind[ids] = np.clip(measured, -task.wind_obs_max, task.wind_obs_max)
+
+    def _at_source(self, ids: np.ndarray) -> np.ndarray:
+        d = np.hypot(self.x[ids] - self.sim.source[ids, 0], self.y[ids] - self.sim.source[ids, 1])
+        return d < self.task.success_radius
+
+    def _inside(self, ids: np.ndarray) -> np.ndarray:
+        (x0, x1), (y0, y1) = self.plume_config.x_range, self.plume_config.y_range
+        return (self.x[ids] >= x0) & (self.x[ids] <= x1) & (self.y[ids] >= y0) & (self.y[ids] <= y1)
+
+    # ------------------------------------------------------------------ what the robot senses
+    def time_since_detection(self, ids: np.ndarray) -> np.ndarray:
+        """delta (s): time since the last detection, +inf before the first one."""
+        delta = self.time[ids] - self.last_detection[ids]
+        return np.where(np.isnan(delta), np.inf, delta)
+
+    def observation(self, ids: np.ndarray | None = None) -> np.ndarray:
+        """o = (vx, vy, ux, uy, delta) of the paper's eq. 2, float32, one row per robot.
+
+        (vx, vy) = v (cos psi, sin psi) in m/s; (ux, uy) the measured wind in m/s; delta normalised to
+        [0, 1] by ``delta_max``.
+        """
+        ids = np.arange(self.n) if ids is None else ids
+        v = self.task.speed
+        delta = np.minimum(self.time_since_detection(ids), self.task.delta_max) / self.task.delta_max
+        obs = np.stack(
+            [v * np.cos(self.heading[ids]), v * np.sin(self.heading[ids]),
+             self.measured_wind[ids, 0], self.measured_wind[ids, 1], delta], axis=1,
+        )
+        return obs.astype(np.float32)
+
+    def info(self, i: int) -> dict[str, Any]:
+        """What the baselines and the evaluation need; navigators must not read ``source``."""
+        return {
+            "position": np.array([self.x[i], self.y[i]]),
+            "heading": float(self.heading[i]),
+            "wind": self.measured_wind[i].copy(),
+            "concentration": float(self.reading[i]),
+            "detected": bool(self.detected[i]),
+            "time": float(self.time[i]),
+            "time_since_detection": float(self.time_since_detection(np.array([i]))[0]),
+            "presearch_seconds": float(self.presearch_seconds[i]),
+            "source": self.sim.source[i].copy(),
+            "distance_to_source": float(np.hypot(self.x[i] - self.sim.source[i, 0], self.y[i] - self.sim.source[i, 1])),
+            "zeta": float(self.sim.configs[i].zeta),
+        }

@@ -1,0 +1,343 @@
+"""RecurrentTD3: TD3 with LSTM (or GRU) actor and critics trained on whole episodes."""
+
+from __future__ import annotations
+
+import io
+import pathlib
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3 import TD3
+from stable_baselines3.common.buffers import ReplayBuffer
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.noise import ActionNoise
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule, TrainFreq, TrainFrequencyUnit
+from stable_baselines3.common.utils import polyak_update
+
+from sb3_plume.recurrent_td3.buffers import EpisodicReplayBuffer
+from sb3_plume.recurrent_td3.policies import MlpLstmPolicy
+from sb3_plume.recurrent_td3.recurrent_policy import RecurrentTD3Policy
+from sb3_plume.recurrent_td3.type_aliases import EpisodicReplayBufferSamples, TorchRNNStates
+
+SelfRecurrentTD3 = TypeVar("SelfRecurrentTD3", bound="RecurrentTD3")
+
+
+class RecurrentTD3(TD3):
+    """
+    Recurrent Twin Delayed DDPG: TD3 whose actor and twin critics read the history through an LSTM.
+
+    Zhou et al., "Robotic Odor Source Localization via End-to-End Recurrent Deep Reinforcement
+    Learning" (Algorithm 1, Fig. 3), on top of TD3 (Fujimoto et al. 2018,
+    https://arxiv.org/abs/1802.09477) and RDPG (Heess et al. 2015, https://arxiv.org/abs/1512.04455).
+    Whole episodes are replayed from a zero memory (as LSTM-TD3 and pomdp-baselines do), losses are
+    averaged over the real (unpadded) steps, and the memory reads past observations and past actions.
+
+    Defaults are SB3-like; the paper's settings are ``gamma=0.9``, ``tau=0.01`` (its ρ = 0.99),
+    ``policy_delay=1``, ``target_policy_noise=target_noise_clip=0.111`` and
+    ``NormalActionNoise(0, 0.111)`` (σ = c = 10° of a ±90° heading range, in SB3's scaled units).
+
+    :param policy: The policy model to use (``"MlpLstmPolicy"`` or a ``RecurrentTD3Policy`` subclass)
+    :param env: The environment to learn from (if registered in Gym, can be str)
+    :param learning_rate: Learning rate for Adam, the same for actor and critics (the RNN layers get
+        ``rnn_lr_scale`` times it, see the policy); it can be a function of the progress remaining
+    :param buffer_size: Size of the replay buffer, in transitions
+    :param learning_starts: How many env steps to collect with random actions before learning starts
+    :param batch_size: Number of whole episodes per gradient update
+    :param tau: The soft update coefficient ("Polyak update", between 0 and 1)
+    :param gamma: The discount factor
+    :param train_freq: Update the model every ``train_freq`` steps, or pass a tuple such as
+        ``(1, "episode")`` (Algorithm 1: one update per collected episode). With several envs SB3
+        only allows step units, e.g. ``(200, "step")``
+    :param gradient_steps: How many gradient steps to do after each rollout (``-1``: as many as env steps)
+    :param action_noise: The action noise, in scaled action units (the paper's Gaussian σ)
+    :param replay_buffer_class: Replay buffer class; must be an ``EpisodicReplayBuffer``
+    :param replay_buffer_kwargs: Keyword arguments to pass to the replay buffer on creation
+    :param policy_delay: The actor and targets are updated once every ``policy_delay`` critic updates
+    :param target_policy_noise: Standard deviation of the target policy smoothing noise
+    :param target_noise_clip: Limit for the absolute value of the target policy smoothing noise
+    :param max_grad_norm: Clip the gradient norm of actor and critics to this value (``None``: no clip);
+        recurrent gradients through long episodes can explode
+    :param stats_window_size: Window size for the rollout logging, in episodes
+    :param tensorboard_log: The log location for TensorBoard (if None, no logging)
+    :param policy_kwargs: Additional arguments to be passed to the policy on creation
+        (e.g. ``dict(rnn_type="gru", rnn_hidden_size=64)``)
+    :param verbose: Verbosity level: 0 for no output, 1 for info messages, 2 for debug messages
+    :param seed: Seed for the pseudo random generators
+    :param device: Device (cpu, cuda, ...) on which the code should be run
+    :param _init_setup_model: Whether or not to build the network at the creation of the instance
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"MlpLstmPolicy": MlpLstmPolicy}
+    policy: RecurrentTD3Policy
+    replay_buffer: EpisodicReplayBuffer  # type: ignore[assignment]
+
+    def __init__(
+        self,
+        policy: str | type[RecurrentTD3Policy],
+        env: GymEnv | str,
+        learning_rate: float | Schedule = 1e-3,
+        buffer_size: int = 1_000_000,
+        learning_starts: int = 100,
+        batch_size: int = 32,
+        tau: float = 0.01,
+        gamma: float = 0.99,
+        train_freq: int | tuple[int, str] = (1, "episode"),
+        gradient_steps: int = 1,
+        action_noise: ActionNoise | None = None,
+        replay_buffer_class: type[ReplayBuffer] | None = None,
+        replay_buffer_kwargs: dict[str, Any] | None = None,
+        policy_delay: int = 2,
+        target_policy_noise: float = 0.2,
+        target_noise_clip: float = 0.5,
+        max_grad_norm: float | None = 10.0,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: th.device | str = "auto",
+        _init_setup_model: bool = True,
+    ):
+        # TD3.__init__ would assert on the action space; call its parent and raise a clear
+        # ValueError from _setup_model instead.
+        OffPolicyAlgorithm.__init__(
+            self,
+            policy,
+            env,
+            learning_rate,
+            buffer_size,
+            learning_starts,
+            batch_size,
+            tau,
+            gamma,
+            train_freq,
+            gradient_steps,
+            action_noise=action_noise,
+            replay_buffer_class=replay_buffer_class or EpisodicReplayBuffer,
+            replay_buffer_kwargs=replay_buffer_kwargs,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            seed=seed,
+            sde_support=False,
+            support_multi_env=True,
+        )
+        self.policy_delay = policy_delay
+        self.target_policy_noise = target_policy_noise
+        self.target_noise_clip = target_noise_clip
+        self.max_grad_norm = max_grad_norm
+        # Online actor memory of each training env, advanced with the executed actions.
+        self._last_rnn_states: TorchRNNStates | None = None
+        if _init_setup_model:
+            self._setup_model()
+
+    def _setup_model(self) -> None:
+        if not isinstance(self.action_space, spaces.Box):
+            raise ValueError(f"{type(self).__name__} needs a Box (continuous) action space, not {self.action_space}")
+        if not issubclass(self.policy_class, RecurrentTD3Policy):
+            raise ValueError(f"{type(self).__name__} needs a RecurrentTD3Policy (e.g. 'MlpLstmPolicy'), "
+                             f"not {self.policy_class.__name__}")  # fmt: skip
+        if self.replay_buffer_class is None or not issubclass(self.replay_buffer_class, EpisodicReplayBuffer):
+            raise ValueError(f"{type(self).__name__} needs an EpisodicReplayBuffer replay buffer class")
+        super()._setup_model()
+        assert isinstance(self.train_freq, TrainFreq)
+        if self.n_envs > 1 and self.train_freq.unit == TrainFrequencyUnit.EPISODE:
+            raise ValueError(
+                "SB3 only supports step-based train_freq with several envs: pass e.g. "
+                "train_freq=(200, 'step') and a matching gradient_steps"
+            )
+
+    # --- collection ----------------------------------------------------------------------------
+
+    def _setup_learn(
+        self,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        reset_num_timesteps: bool = True,
+        tb_log_name: str = "run",
+        progress_bar: bool = False,
+    ) -> tuple[int, BaseCallback]:
+        env_is_reset = reset_num_timesteps or self._last_obs is None
+        if env_is_reset and self.replay_buffer is not None:
+            # A reset env starts new episodes: close the running ones so they are not glued together.
+            self.replay_buffer.truncate_last_trajectory()
+        result = super()._setup_learn(total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar)
+        if env_is_reset or self._last_rnn_states is None:
+            assert self.env is not None
+            self._last_rnn_states = self.policy.initial_state(self.env.num_envs)
+        return result
+
+    def _sample_action(
+        self,
+        learning_starts: int,
+        action_noise: ActionNoise | None = None,
+        n_envs: int = 1,
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """
+        Act with the memory carried across steps, and advance it with the executed action.
+
+        SB3's version calls ``predict`` without state; here the state is reset where an episode
+        starts, the (noisy or warm-up random) action that the buffer stores is also the one the
+        memory consumes, so the acting history equals the replayed history.
+        """
+        assert self._last_obs is not None and self._last_rnn_states is not None
+        obs_tensor, _ = self.policy.obs_to_tensor(self._last_obs)
+        assert isinstance(obs_tensor, th.Tensor)
+        obs = self.policy.flatten_obs(obs_tensor)
+        self.policy.set_training_mode(False)
+        with th.no_grad():
+            episode_starts = th.as_tensor(self._last_episode_starts, device=self.device)
+            states = self.policy.reset_states(self._last_rnn_states, episode_starts)
+            if self.num_timesteps < learning_starts:
+                scaled_action = self.policy.scale_action(np.array([self.action_space.sample() for _ in range(n_envs)]))
+            else:
+                scaled_action = self.policy.act(obs, states).cpu().numpy()
+            if action_noise is not None:
+                scaled_action = np.clip(scaled_action + action_noise(), -1, 1)
+            scaled_action = scaled_action.reshape(n_envs, -1).astype(np.float32)
+            self._last_rnn_states = self.policy.advance(obs, th.as_tensor(scaled_action, device=self.device), states)
+        buffer_action = scaled_action.reshape((n_envs, *self.action_space.shape))
+        return self.policy.unscale_action(buffer_action), buffer_action
+
+    def _store_transition(
+        self,
+        replay_buffer: ReplayBuffer,
+        buffer_action: np.ndarray,
+        new_obs: np.ndarray | dict[str, np.ndarray],
+        reward: np.ndarray,
+        dones: np.ndarray,
+        infos: list[dict[str, Any]],
+    ) -> None:
+        super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
+        # The off-policy loop does not maintain episode starts; the next action resets memory here.
+        self._last_episode_starts = dones
+
+    # --- training ------------------------------------------------------------------------------
+
+    def _update_learning_rate(self, optimizers: list[th.optim.Optimizer] | th.optim.Optimizer) -> None:
+        # SB3's version gives every param group the same lr; keep the RNN groups' relative scale.
+        learning_rate = self.lr_schedule(self._current_progress_remaining)
+        self.logger.record("train/learning_rate", learning_rate)
+        for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
+            for group in optimizer.param_groups:
+                group["lr"] = learning_rate * group.get("lr_scale", 1.0)
+
+    def _critic_targets(self, data: EpisodicReplayBufferSamples) -> th.Tensor:
+        """y_t = r_t + γ (1 − d_t) min_j Q'_j(o_{t+1}, h_{t+1}, ã), ã = μ'(o_{t+1}, h_{t+1}) + clipped noise."""
+        with th.no_grad():
+            # One pass per target memory: index t + 1 of the sequence is h_{t+1} (it includes step t).
+            next_memory = self.actor_target.memory_sequence(data.observations, data.actions)[:, 1:]
+            next_actions = self.actor_target(data.next_observations, next_memory)
+            if self.target_policy_noise > 0:
+                noise = th.randn_like(next_actions) * self.target_policy_noise
+                next_actions = next_actions + noise.clamp(-self.target_noise_clip, self.target_noise_clip)
+            next_actions = next_actions.clamp(-1, 1)
+            critic_memories = self.critic_target.memory_sequences(data.observations, data.actions)
+            next_q = self.critic_target(data.next_observations, next_actions, [m[:, 1:] for m in critic_memories])
+            next_q_min = th.stack(next_q).min(dim=0).values
+            return data.rewards + (1 - data.dones) * self.gamma * next_q_min
+
+    def _step(self, optimizer: th.optim.Optimizer, module: th.nn.Module, loss: th.Tensor) -> float:
+        """One optimizer step with gradient-norm clipping; returns the gradient norm before clipping."""
+        optimizer.zero_grad()
+        loss.backward()
+        max_norm = float("inf") if self.max_grad_norm is None else self.max_grad_norm
+        grad_norm = th.nn.utils.clip_grad_norm_(module.parameters(), max_norm)
+        optimizer.step()
+        return float(grad_norm)
+
+    def train(self, gradient_steps: int, batch_size: int = 32) -> None:
+        if self.replay_buffer.n_episodes == 0:
+            # Several envs with step-based train_freq: no episode may have finished yet.
+            return
+        self.policy.set_training_mode(True)
+        self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
+
+        actor_losses, critic_losses, critic_norms, actor_norms = [], [], [], []
+        for _ in range(gradient_steps):
+            self._n_updates += 1
+            data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            # Losses are averaged over real steps only; padding contributes nothing.
+            n_real_steps = data.mask.sum()
+            target_q = self._critic_targets(data)
+
+            # Q_j(o_t, h_t, a_t): index t of each memory sequence summarises steps < t.
+            memories = [m[:, :-1] for m in self.critic.memory_sequences(data.observations, data.actions)]
+            current_q = self.critic(data.observations, data.actions, memories)
+            critic_loss = sum(((q - target_q) ** 2 * data.mask).sum() for q in current_q) / n_real_steps
+            assert isinstance(critic_loss, th.Tensor)
+            critic_losses.append(critic_loss.item())
+            critic_norms.append(self._step(self.critic.optimizer, self.critic, critic_loss))
+
+            if self._n_updates % self.policy_delay == 0:
+                actor_memory = self.actor.memory_sequence(data.observations, data.actions)[:, :-1]
+                actions = self.actor(data.observations, actor_memory)
+                # The critic memory depends only on replayed (o, a), not on the actor: recompute it
+                # with the just-updated critic but without gradient, so the actor loss trains
+                # neither the critic's RNN nor anything behind it.
+                with th.no_grad():
+                    q1_memory = self.critic.memories[0].sequence(
+                        th.cat([data.observations, data.actions], dim=-1)
+                    )[:, :-1]
+                q1 = self.critic.q1_forward(data.observations, actions, q1_memory)
+                actor_loss = -(q1 * data.mask).sum() / n_real_steps
+                actor_losses.append(actor_loss.item())
+                actor_norms.append(self._step(self.actor.optimizer, self.actor, actor_loss))
+
+                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
+                polyak_update(self.actor.parameters(), self.actor_target.parameters(), self.tau)
+
+        self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
+        self.logger.record("train/critic_loss", np.mean(critic_losses))
+        self.logger.record("train/critic_grad_norm", np.mean(critic_norms))
+        if actor_losses:
+            self.logger.record("train/actor_loss", np.mean(actor_losses))
+            self.logger.record("train/actor_grad_norm", np.mean(actor_norms))
+
+    # --- saving --------------------------------------------------------------------------------
+
+    def load_replay_buffer(
+        self,
+        path: str | pathlib.Path | io.BufferedIOBase,
+        truncate_last_traj: bool = True,
+    ) -> None:
+        """
+        Load a replay buffer from a pickle file (only from a trusted source: pickles run code).
+
+        :param path: Path to the pickled replay buffer
+        :param truncate_last_traj: Close the episodes that were running when the buffer was saved
+            (``False`` only if the env continues those very episodes)
+        """
+        super().load_replay_buffer(path, truncate_last_traj)
+        if not isinstance(self.replay_buffer, EpisodicReplayBuffer):
+            raise ValueError("RecurrentTD3 needs an EpisodicReplayBuffer")
+        if truncate_last_traj:
+            self.replay_buffer.truncate_last_trajectory()
+
+    def learn(
+        self: SelfRecurrentTD3,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str = "RecurrentTD3",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfRecurrentTD3:
+        return super().learn(
+            total_timesteps=total_timesteps,
+            callback=callback,
+            log_interval=log_interval,
+            tb_log_name=tb_log_name,
+            reset_num_timesteps=reset_num_timesteps,
+            progress_bar=progress_bar,
+        )
+
+    def _excluded_save_params(self) -> list[str]:
+        # The live memory belongs to the running episodes, not to the model (as in sb3-contrib).
+        return [*super()._excluded_save_params(), "_last_rnn_states"]

@@ -1,0 +1,26 @@
+"""Typed containers shared by the recurrent TD3 buffer, policy and algorithm."""
+
+from typing import NamedTuple
+
+import numpy as np
+import torch as th
+
+# Recurrent state as SB3's recurrent ``predict`` exchanges it: (h, c) for an LSTM, (h,) for a GRU,
+# each array shaped (n_layers, n_envs, hidden_size).
+RNNStates = tuple[np.ndarray, ...]
+TorchRNNStates = tuple[th.Tensor, ...]
+
+
+class EpisodicReplayBufferSamples(NamedTuple):
+    """A minibatch of whole episodes, zero-padded to the longest one of the batch (length L).
+
+    Per-step tensors are shaped (N, L, ·) and scalars (N, L); ``mask`` is 1 on real steps, 0 on padding.
+    ``dones`` already excludes time-limit truncations, so ``1 - dones`` is the bootstrap factor.
+    """
+
+    observations: th.Tensor
+    actions: th.Tensor
+    next_observations: th.Tensor
+    dones: th.Tensor
+    rewards: th.Tensor
+    mask: th.Tensor

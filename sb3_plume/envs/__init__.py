@@ -4,6 +4,7 @@ import gymnasium as gym
 
 from sb3_plume.envs.plume_tracking import PlumeTrackingEnv
 from sb3_plume.envs.task import PlumeTask, TaskConfig
+from sb3_plume.envs.vec_env import PlumeTrackingVecEnv
 
 PLUME_TRACKING_ID = "sb3_plume/PlumeTracking-v0"
 
@@ -14,4 +15,4 @@ def register_envs() -> None:
         gym.register(id=PLUME_TRACKING_ID, entry_point="sb3_plume.envs.plume_tracking:PlumeTrackingEnv")
 
 
-__all__ = ["PLUME_TRACKING_ID", "PlumeTask", "PlumeTrackingEnv", "TaskConfig", "register_envs"]
+__all__ = ["PLUME_TRACKING_ID", "PlumeTask", "PlumeTrackingEnv", "PlumeTrackingVecEnv", "TaskConfig", "register_envs"]

@@ -127,14 +127,15 @@ class PlumeConfig:
     def stable_dt(self, zeta: float | None = None) -> float:
         """Largest stable time step (s) for the explicit wind scheme at turbulence ``zeta``.
 
-        Diffusion (2-D, coefficient K/2): dt <= min(dx, dy)^2 / (2 K).
-        Advection (CFL): dt <= min(dx, dy) / u_max with u_max = |U0| + 4 corner std.
+        Diffusion (2-D, coefficient D = K/2): dt <= min(dx, dy)^2 / (4 D) = min(dx, dy)^2 / (2 K).
+        Advection, with u_max = |U0| + 4 corner std: the CFL condition dt <= min(dx, dy) / u_max, and the
+        von Neumann condition of centred differences with explicit Euler, u_max^2 dt <= 2 D = K.
         """
         d = min(self.spacing)
         u_max = math.hypot(*self.mean_wind) + 4.0 * self.corner_noise_std(zeta)
         limit = d * d / (2.0 * self.diffusivity)
         if u_max > 0:
-            limit = min(limit, d / u_max)
+            limit = min(limit, d / u_max, self.diffusivity / u_max**2)
         return limit
 
     # ------------------------------------------------------------------------ validation

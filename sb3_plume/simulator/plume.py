@@ -38,7 +38,7 @@ def _advance_batch(
                                   white_std[e], dt)
                 apply_boundary(u[e], v[e], corners[e])
                 s = step_interior(u[e], v[e], u_new[e], v_new[e], dx, dy, diffusivity, dt)
-                if not s <= peak:
+                if s > peak:
                     peak = s
             n = step_filaments(fx[e], fy[e], fr2[e], count[e], u[e], v[e], rng[e], x0, x1, y0, y1, dx, dy,
                                dispersion, growth_rate, filament_dt)

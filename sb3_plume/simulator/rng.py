@@ -38,12 +38,18 @@ def next_uniform(state: np.ndarray) -> float:
 
 @njit(inline="always")
 def next_normal_pair(state: np.ndarray) -> tuple[float, float]:
-    """Two independent N(0, 1) draws (Box-Muller) from ``state``."""
-    u1 = next_uniform(state)
-    u2 = next_uniform(state)
-    radius = np.sqrt(-2.0 * np.log(u1))
-    angle = 2.0 * np.pi * u2
-    return radius * np.cos(angle), radius * np.sin(angle)
+    """Two independent N(0, 1) draws from ``state`` (Marsaglia's polar method).
+
+    A point uniform in the unit disc gives two exact normals with one log and one sqrt; it avoids
+    Box-Muller's cos and sin, which cost twice as much here. Accepts pi/4 of the draws.
+    """
+    while True:
+        u1 = 2.0 * next_uniform(state) - 1.0
+        u2 = 2.0 * next_uniform(state) - 1.0
+        r2 = u1 * u1 + u2 * u2
+        if 0.0 < r2 < 1.0:
+            scale = np.sqrt(-2.0 * np.log(r2) / r2)
+            return u1 * scale, u2 * scale
 
 
 def seed_state(rng: np.random.Generator) -> np.ndarray:

@@ -88,15 +88,17 @@ def step_interior(
             u_new[j, i] = uc + dt * (-uc * du_dx - vc * du_dy + lap_u)
             v_new[j, i] = vc + dt * (-uc * dv_dx - vc * dv_dy + lap_v)
     speed_max = 0.0
+    total = 0.0
     for j in range(1, ny - 1):
         for i in range(1, nx - 1):
             u[j, i] = u_new[j, i]
             v[j, i] = v_new[j, i]
             s = abs(u[j, i]) + abs(v[j, i])
-            # `not s <= speed_max` also catches NaN, which must reach the caller's check.
-            if not s <= speed_max:
+            total += s
+            if s > speed_max:
                 speed_max = s
-    return speed_max
+    # A NaN or inf anywhere makes the sum non-finite: report it as an infinite speed to the caller's check.
+    return speed_max if np.isfinite(total) else np.inf
 
 
 @njit(cache=True, inline="always")

@@ -1,0 +1,68 @@
+"""``sb3_plume train``: the paper's curriculum (zeta 2 -> 3 -> 4 -> 5) from the command line.
+
+``sb3_plume train --algo rtd3 --stage all`` is the paper's main job (10K episodes per stage, the first
+1K random). ``--stage k`` trains one stage, starting from stage k-1's model in the same ``--output``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from sb3_plume.experiments.settings import ALGORITHMS, STAGE_ZETAS, TrainSettings, algo_from_config
+
+DEFAULTS = TrainSettings()
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    stages = ", ".join(f"{k}: zeta={z:g}" for k, z in enumerate(STAGE_ZETAS, start=1))
+    parser = subparsers.add_parser("train", help="train an agent on the curriculum (one stage or all)",
+                                   description=__doc__.splitlines()[0],
+                                   formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    parser.add_argument("--algo", choices=list(ALGORITHMS), default=None,
+                        help="algorithm; default: the --config file's name if it is one, else rtd3")
+    parser.add_argument("--stage", choices=[*map(str, range(1, len(STAGE_ZETAS) + 1)), "all"], default=DEFAULTS.stage,
+                        help=f"curriculum stage ({stages}) or all")
+    parser.add_argument("--config", type=Path, default=None,
+                        help="rl-zoo3 style hyperparameter YAML (default: zoo_configs/<algo>.yml)")
+    parser.add_argument("--episodes", type=int, default=DEFAULTS.episodes, help="episodes per stage")
+    parser.add_argument("--warmup-fraction", type=float, default=DEFAULTS.warmup_fraction,
+                        help="share of each stage's episodes with uniformly random actions and no updates")
+    parser.add_argument("--output", type=Path, default=None, help="run folder (default: runs/<algo>_seed<seed>)")
+    parser.add_argument("--seed", type=int, default=DEFAULTS.seed, help="random seed")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue an interrupted stage from its last checkpoint; skip finished stages")
+    parser.add_argument("--checkpoint-every", type=int, default=DEFAULTS.checkpoint_every,
+                        help="episodes between checkpoints (0: none)")
+    parser.add_argument("--eval-every", type=int, default=DEFAULTS.eval_every,
+                        help="episodes between evaluations on the Table protocol (0: none)")
+    parser.add_argument("--eval-episodes", type=int, default=DEFAULTS.eval_episodes,
+                        help="trials per evaluation (0: no evaluation at all)")
+    parser.add_argument("--eval-zeta", type=float, default=None, help="zeta of the evaluations (default: the stage's)")
+    parser.add_argument("--device", default=DEFAULTS.device, help="torch device")
+    parser.add_argument("--threads", type=int, default=DEFAULTS.torch_threads, help="torch threads")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--verbose", type=int, default=DEFAULTS.verbose, help="SB3 verbosity")
+    parser.set_defaults(func=run)
+    return parser
+
+
+def settings_from_args(args: argparse.Namespace) -> TrainSettings:
+    algo = args.algo or (algo_from_config(args.config) if args.config is not None else None) or DEFAULTS.algo
+    settings = TrainSettings(
+        algo=algo, stage=args.stage, config=args.config, episodes=args.episodes,
+        warmup_fraction=args.warmup_fraction, output=args.output, seed=args.seed, resume=args.resume,
+        checkpoint_every=args.checkpoint_every, eval_every=args.eval_every, eval_episodes=args.eval_episodes,
+        eval_zeta=args.eval_zeta, device=args.device, torch_threads=args.threads, progress=not args.no_progress,
+        verbose=args.verbose,
+    )
+    settings.validate()
+    return settings
+
+
+def run(args: argparse.Namespace) -> int:
+    from sb3_plume.experiments.curriculum import run_training
+
+    settings = settings_from_args(args)
+    run_training(settings)
+    return 0

@@ -1,0 +1,213 @@
+"""The paper's curriculum (section V-B): zeta = 2 -> 3 -> 4 -> 5, weights carried from stage to stage.
+
+Layout of a run folder (``TrainSettings.output``)::
+
+    run.json                   settings and hyperparameters of the last invocation
+    stage1/model.zip           the stage's final model (stage 2 starts from it)
+    stage1/summary.json        episodes, success rate, mean search time, wall time, evaluations
+    stage1/checkpoints/        latest.json -> ep0000500/ (model.zip, replay_buffer.pkl, state.pkl)
+    tensorboard/stage1/        TensorBoard event files (one folder per stage)
+
+Stage ``k > 1`` builds a fresh model from the config, loads stage ``k - 1``'s weights and optimizer
+states into it (``set_parameters``) and starts with an empty replay buffer: the paper carries the
+network parameters, not the data. Step and episode counters continue, so TensorBoard curves of the
+stages line up one after another.
+
+Resuming (``resume=True``) continues a stage from its last checkpoint. With one env and an off-policy
+algorithm it reproduces the uninterrupted run exactly (weights, replay buffer and episode records;
+checked by ``tests/test_train_resume.py``): the checkpoint is taken between episodes, after the update,
+and holds every random state the run draws from. With several envs, the episodes that were running in
+the other envs are restarted from their first step; RecurrentPPO restarts its current rollout. Either
+way at most one checkpoint interval of work is lost.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import shutil
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import torch
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList
+from stable_baselines3.common.logger import configure
+from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+
+from sb3_plume.experiments.callbacks import CurriculumStageCallback, EpisodeCheckpointCallback, TableEvalCallback
+from sb3_plume.experiments.settings import STAGE_ZETAS, TrainSettings, load_hyperparams
+from sb3_plume.experiments.training import (
+    build_model,
+    env_episode_counters,
+    latest_checkpoint,
+    load_checkpoint_model,
+    load_checkpoint_state,
+    make_training_env,
+    parameters_digest,
+    restore_rng_states,
+    save_checkpoint,
+    split_hyperparams,
+    write_json,
+)
+
+#: ``learn`` runs until the stage callback stops it; this bound is never reached.
+UNBOUNDED_STEPS = 2**40
+
+
+def stage_dir(settings: TrainSettings, stage: int) -> Path:
+    return settings.output_dir() / f"stage{stage}"
+
+
+def stage_seed(settings: TrainSettings, stage: int) -> int:
+    """Seed of stage ``stage``: distinct per stage so the stages do not replay the same episodes."""
+    return int(settings.seed) * 10 + stage
+
+
+def _json_safe(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _json_safe(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_safe(v) for v in value]
+    return value
+
+
+def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any],
+                extra_callbacks: list[BaseCallback] | None = None) -> dict[str, Any]:
+    """Train (or resume, or skip when finished) one curriculum stage; return its summary.
+
+    :param extra_callbacks: further SB3 callbacks (tests use one to interrupt a run)
+    """
+    folder = stage_dir(settings, stage)
+    summary_path = folder / "summary.json"
+    zeta = STAGE_ZETAS[stage - 1]
+    if summary_path.is_file():
+        if settings.resume:
+            print(f"stage {stage} already finished in {folder}; skipping", file=sys.stderr)
+            return json.loads(summary_path.read_text())
+        raise ValueError(f"stage {stage} in {folder} is already trained; pass --resume to skip it, "
+                         f"or choose another --output")
+    checkpoint = latest_checkpoint(folder)
+    if checkpoint is not None and not settings.resume:
+        raise ValueError(f"stage {stage} in {folder} has an interrupted run ({checkpoint.name}); pass --resume to "
+                         f"continue it, or choose another --output")
+
+    kwargs, env_kwargs, n_envs = split_hyperparams(hyperparams)
+    folder.mkdir(parents=True, exist_ok=True)
+    seed = stage_seed(settings, stage)
+    state: dict[str, Any] = {}
+    if settings.resume and checkpoint is not None:
+        state = load_checkpoint_state(checkpoint)
+        env = make_training_env(zeta, seed, env_kwargs, n_envs, state["first_episodes"])
+        model = load_checkpoint_model(settings.algo, checkpoint, env, settings.device)
+        state.setdefault("resumed_at", []).append(state["stage_episodes"])
+        print(f"stage {stage}: resuming from {checkpoint} ({state['stage_episodes']} episodes done)", file=sys.stderr)
+    else:
+        env = make_training_env(zeta, seed, env_kwargs, n_envs)
+        model = build_model(settings.algo, kwargs, env, seed, settings.device, settings.verbose)
+        state["initialized_from"] = None
+        if stage > 1:
+            previous = stage_dir(settings, stage - 1)
+            if not (previous / "model.zip").is_file():
+                raise FileNotFoundError(
+                    f"stage {stage} starts from stage {stage - 1}'s model, but {previous / 'model.zip'} does not "
+                    f"exist: train --stage {stage - 1} first with the same --output")
+            model.set_parameters(str(previous / "model.zip"), exact_match=True, device=settings.device)
+            before = json.loads((previous / "summary.json").read_text())
+            model.num_timesteps = int(before["timesteps"])
+            model._episode_num = int(before["total_episodes"])
+            state["initialized_from"] = str(previous / "model.zip")
+        state["initial_parameters"] = parameters_digest(model)
+
+    verbose_formats = ["stdout"] if settings.verbose else []
+    model.set_logger(configure(str(settings.output_dir() / "tensorboard" / f"stage{stage}"),
+                               ["tensorboard", *verbose_formats]))
+    curriculum = CurriculumStageCallback(stage, zeta, settings.episodes, settings.warmup_episodes(),
+                                         state.get("stage_episodes", 0), state.get("episodes_log"),
+                                         progress=settings.progress)
+    eval_zeta = zeta if settings.eval_zeta is None else settings.eval_zeta
+    evaluation = TableEvalCallback(curriculum, settings.eval_every, settings.eval_episodes, eval_zeta,
+                                   seed=settings.seed,
+                                   last=state.get("eval_last", 0), history=state.get("eval_history"))
+    wall_before = float(state.get("wall_seconds", 0.0))
+    started = time.perf_counter()
+
+    def snapshot() -> None:
+        save_checkpoint(model, folder, {
+            **{k: v for k, v in state.items() if k not in {"rng"}},
+            "stage": stage, "zeta": zeta, "algo": settings.algo,
+            "stage_episodes": curriculum.stage_episodes, "episodes_log": curriculum.episodes_log,
+            # The env has begun the episode after the last finished one; a resumed run restarts it.
+            "first_episodes": [c - 1 for c in env_episode_counters(env)],
+            "wall_seconds": wall_before + time.perf_counter() - started,
+            "eval_last": evaluation.last, "eval_history": evaluation.history,
+        })
+
+    checkpoints = EpisodeCheckpointCallback(curriculum, settings.checkpoint_every, snapshot,
+                                            last=state.get("stage_episodes", 0))
+    callbacks = CallbackList([curriculum, evaluation, checkpoints, *(extra_callbacks or [])])
+    if "rng" in state:
+        restore_rng_states(model, state["rng"])
+    log_interval = 10 if isinstance(model, OffPolicyAlgorithm) else 1
+    model.learn(UNBOUNDED_STEPS, callback=callbacks, log_interval=log_interval, reset_num_timesteps=False)
+    wall = wall_before + time.perf_counter() - started
+
+    final_eval = evaluation.evaluate() if settings.eval_episodes > 0 else None
+    model.logger.dump(model.num_timesteps)
+    tmp_model = folder / "model.tmp.zip"
+    model.save(tmp_model)
+    os.replace(tmp_model, folder / "model.zip")
+    summary = {
+        "stage": stage, "algo": settings.algo, "zeta": zeta, "seed": seed,
+        **curriculum.summary(),
+        "wall_seconds": wall,
+        "timesteps": int(model.num_timesteps), "total_episodes": int(model._episode_num),
+        "final_eval": final_eval, "eval_history": evaluation.history,
+        "initialized_from": state.get("initialized_from"),
+        "initial_parameters": state.get("initial_parameters"), "final_parameters": parameters_digest(model),
+        "resumed_at": state.get("resumed_at", []),
+        "replay_buffer_size": _buffer_size(model),
+    }
+    write_json(summary_path, _json_safe(summary))
+    write_json(folder / "episodes.json", _json_safe({"episodes": curriculum.episodes_log}))
+    shutil.rmtree(folder / "checkpoints", ignore_errors=True)
+    env.close()
+    print(format_summary(summary))
+    return summary
+
+
+def _buffer_size(model) -> int | None:
+    buffer = getattr(model, "replay_buffer", None)
+    return None if buffer is None else int(buffer.size())
+
+
+def format_summary(summary: dict[str, Any]) -> str:
+    """One line per stage: episodes, success rate, mean search time, wall time."""
+    def num(value, fmt):
+        return "n/a" if value is None or (isinstance(value, float) and not math.isfinite(value)) else format(value, fmt)
+
+    line = (f"stage {summary['stage']} (zeta={summary['zeta']:g}, {summary['algo']}): {summary['episodes']} episodes, "
+            f"success {num(summary['success_rate'], '.1%')} (last 100: {num(summary['success_rate_last100'], '.1%')}), "
+            f"mean search time {num(summary['mean_search_time'], '.1f')} s, wall {summary['wall_seconds']:.1f} s")
+    if summary.get("final_eval"):
+        ev = summary["final_eval"]
+        line += (f"; eval x{ev['episodes']} at zeta={ev['zeta']:g}: success {num(ev['success_rate'], '.0%')}, "
+                 f"search time {num(ev['mean_search_time'], '.1f')} s")
+    return line
+
+
+def run_training(settings: TrainSettings, extra_callbacks: list[BaseCallback] | None = None) -> list[dict[str, Any]]:
+    """Train the stages of ``settings`` one after another (the whole curriculum for ``stage="all"``)."""
+    settings.validate()
+    torch.set_num_threads(settings.torch_threads)
+    hyperparams = load_hyperparams(settings.config_path(), settings.algo)
+    out = settings.output_dir()
+    out.mkdir(parents=True, exist_ok=True)
+    write_json(out / "run.json", _json_safe({"settings": asdict(settings), "hyperparams": hyperparams,
+                                             "config": str(settings.config_path())}))
+    return [train_stage(settings, stage, hyperparams, extra_callbacks) for stage in settings.stages()]

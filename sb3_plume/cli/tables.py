@@ -1,0 +1,44 @@
+"""``sb3_plume tables``: regenerate the paper's Tables I-II with every method through one protocol."""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "tables", help="regenerate Tables I-II (zeta = 2 and 5) for baselines and trained models",
+        description=__doc__.splitlines()[0],
+    )
+    for method in ("rtd3", "td3", "rdpg"):
+        parser.add_argument(f"--{method}", metavar="PATH", help=f"saved {method} model (.zip or export folder)")
+    parser.add_argument("--methods", nargs="+", default=["moth", "bayesian", "td3", "rdpg", "rtd3"],
+                        help="methods to include (default: the paper's five)")
+    parser.add_argument("--zetas", nargs="+", type=float, default=[2.0, 5.0], help="turbulence values")
+    parser.add_argument("--episodes", type=int, default=100, help="trials per method and zeta (paper: 100)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the trials")
+    parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    parser.add_argument("--out", default="results/tables.md", help="markdown output")
+    parser.add_argument("--json", default="results/tables.json", help="JSON output")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from sb3_plume.experiments.policies import METHODS
+    from sb3_plume.experiments.tables import regenerate_tables, tables_markdown, write_tables
+
+    models = {m: getattr(args, m) for m in ("rtd3", "td3", "rdpg") if getattr(args, m)}
+    for method, path in models.items():
+        if not Path(path).exists() and not Path(path + ".zip").exists():
+            raise FileNotFoundError(f"--{method} {path!r} does not exist")
+    unknown = [m for m in args.methods if m not in METHODS]
+    if unknown:
+        raise ValueError(f"unknown method(s) {unknown!r}; choose from {', '.join(METHODS)}")
+    runs = regenerate_tables(models, tuple(args.methods), tuple(args.zetas), args.episodes, args.seed, args.workers)
+    command = "sb3_plume " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    write_tables(runs, Path(args.out), Path(args.json) if args.json else None, command)
+    print(tables_markdown(runs, command))
+    return 0

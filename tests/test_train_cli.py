@@ -1,0 +1,147 @@
+"""Smoke tests of ``sb3_plume train`` through a subprocess, at a tiny budget."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from sb3_plume.envs import PLUME_TRACKING_ID
+from sb3_plume.experiments.settings import CONFIG_DIR
+
+#: Shrinks of the shipped configs for tests: small buffers, batches and networks (imported by the other
+#: training tests).
+SMALL = {
+    "td3": {"buffer_size": 20_000, "batch_size": 64, "policy_kwargs": "dict(net_arch=[16])"},
+    "rtd3": {"buffer_size": 20_000, "batch_size": 4,
+             "policy_kwargs": "dict(net_arch=[16], features_dim=16, rnn_hidden_size=16)"},
+    "rdpg": {"buffer_size": 20_000, "batch_size": 4,
+             "policy_kwargs": "dict(net_arch=[16], features_dim=16, rnn_hidden_size=16)"},
+    "ppo_lstm": {"n_steps": 256, "batch_size": 64, "n_epochs": 1,
+                 "policy_kwargs": "dict(net_arch=dict(pi=[16], vf=[16]), lstm_hidden_size=16)"},
+}
+
+
+def small_config(algo: str, folder: Path, **overrides) -> Path:
+    """The shipped ``zoo_configs/<algo>.yml`` shrunk for tests, written to ``folder/<algo>.yml``."""
+    data = yaml.safe_load((CONFIG_DIR / f"{algo}.yml").read_text())
+    data[PLUME_TRACKING_ID].update(SMALL[algo], **overrides)
+    path = folder / f"{algo}.yml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+ENV = {**os.environ, "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
+def train(*args: str, check: bool = True) -> subprocess.CompletedProcess:
+    cmd = [sys.executable, "-m", "sb3_plume", "train", "--no-progress", *args]
+    done = subprocess.run(cmd, capture_output=True, text=True, env=ENV, timeout=300)
+    if check and done.returncode != 0:
+        raise AssertionError(f"{cmd} failed ({done.returncode}):\n{done.stdout}\n{done.stderr}")
+    return done
+
+
+def scalar_tags(folder: Path) -> set[str]:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    tags: set[str] = set()
+    for events in folder.rglob("events.out.tfevents.*"):
+        acc = EventAccumulator(str(events.parent))
+        acc.Reload()
+        tags |= set(acc.Tags()["scalars"])
+    return tags
+
+
+def test_stage_1_then_stage_2(tmp_path: Path) -> None:
+    config, out = small_config("td3", tmp_path), tmp_path / "run"
+    common = ["--algo", "td3", "--config", str(config), "--output", str(out), "--episodes", "8",
+              "--checkpoint-every", "3", "--eval-every", "4", "--eval-episodes", "1", "--seed", "1"]
+    first = train("--stage", "1", *common)
+    assert "stage 1 (zeta=2, td3): 8 episodes" in first.stdout
+    one = json.loads((out / "stage1" / "summary.json").read_text())
+    assert one["episodes"] == 8 and one["zeta"] == 2.0 and one["total_episodes"] == 8
+    assert {"success_rate", "mean_search_time", "wall_seconds"} <= set(one)
+    assert (out / "stage1" / "model.zip").is_file() and (out / "run.json").is_file()
+    assert not (out / "stage1" / "checkpoints").exists()  # removed once the stage is finished
+    assert len(json.loads((out / "stage1" / "episodes.json").read_text())["episodes"]) == 8
+
+    train("--stage", "2", *common)
+    two = json.loads((out / "stage2" / "summary.json").read_text())
+    assert two["zeta"] == 3.0 and two["episodes"] == 8
+    assert two["initialized_from"].endswith("stage1/model.zip")
+    assert two["initial_parameters"] == one["final_parameters"]  # stage 2 started from stage 1's weights
+    assert two["total_episodes"] == 16 and two["timesteps"] > one["timesteps"]  # counters continue
+
+    tags = scalar_tags(out / "tensorboard")
+    expected = {"rollout/ep_rew_mean", "rollout/success_rate", "rollout/mean_search_time", "train/actor_loss",
+                "train/critic_loss", "curriculum/zeta", "curriculum/stage", "eval/success_rate",
+                "eval/mean_search_time"}
+    assert expected <= tags, expected - tags
+
+    # A finished stage is not overwritten; --resume skips it.
+    again = train("--stage", "2", *common, check=False)
+    assert again.returncode == 2 and "already trained" in again.stderr
+    assert train("--stage", "2", *common, "--resume").returncode == 0
+
+
+def test_stage_needs_previous_model(tmp_path: Path) -> None:
+    done = train("--algo", "td3", "--stage", "3", "--config", str(small_config("td3", tmp_path)),
+                 "--output", str(tmp_path / "run"), "--episodes", "2", check=False)
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    assert "stage 3 starts from stage 2's model" in done.stderr
+
+
+def cli(capsys, *args: str) -> tuple[int, str]:
+    """Run the command in this process (fast) and return (exit code, stderr)."""
+    from sb3_plume.cli.main import main
+
+    code = main(["train", "--no-progress", *args])
+    return code, capsys.readouterr().err
+
+
+@pytest.mark.parametrize(("change", "message"), [
+    ({"learning_rat": 1e-3}, "unknown key 'learning_rat' for algorithm 'td3'; accepted: "),
+    ({"n_epochs": 8}, "unknown key 'n_epochs'"),  # a PPO key in a TD3 file
+])
+def test_config_with_unknown_key_fails(tmp_path: Path, capsys, change: dict, message: str) -> None:
+    code, err = cli(capsys, "--algo", "td3", "--stage", "1", "--config", str(small_config("td3", tmp_path, **change)),
+                    "--output", str(tmp_path / "run"), "--episodes", "2")
+    assert code == 2 and message in err and "batch_size" in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_unknown_algorithm_or_env_fails(tmp_path: Path, capsys) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        cli(capsys, "--algo", "sac", "--stage", "1")
+    assert exit_info.value.code == 2 and "invalid choice: 'sac'" in capsys.readouterr().err
+    bad = tmp_path / "bad.yml"
+    bad.write_text(yaml.safe_dump({"Pendulum-v1": {"policy": "MlpPolicy"}}))
+    code, err = cli(capsys, "--algo", "td3", "--config", str(bad), "--output", str(tmp_path / "run"))
+    assert code == 2 and f"no section for env {PLUME_TRACKING_ID!r}" in err
+
+
+def test_shipped_configs_are_valid() -> None:
+    from sb3_plume.experiments.settings import ALGORITHMS, CONFIG_DIR, load_hyperparams
+
+    for algo in ALGORITHMS:
+        hp = load_hyperparams(CONFIG_DIR / f"{algo}.yml", algo)
+        assert hp["gamma"] == 0.9
+        if algo != "ppo_lstm":
+            assert hp["noise_std"] == pytest.approx(10 / 90, abs=1e-3) and hp["tau"] == 0.01
+
+
+@pytest.mark.parametrize("algo", ["rtd3", "rdpg", "ppo_lstm"])
+def test_every_algorithm_trains_a_tiny_stage(tmp_path: Path, algo: str) -> None:
+    from sb3_plume.experiments.curriculum import run_training
+    from sb3_plume.experiments.settings import TrainSettings
+
+    settings = TrainSettings(algo=algo, stage="1", config=small_config(algo, tmp_path), episodes=3,
+                             output=tmp_path / "run", eval_episodes=1, progress=False)
+    summary = run_training(settings)[0]
+    assert summary["episodes"] == 3 and (tmp_path / "run" / "stage1" / "model.zip").is_file()

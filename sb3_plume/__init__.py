@@ -14,6 +14,24 @@ from sb3_plume.envs import register_envs
 
 register_envs()
 
-# Algorithm exports (sb3_plume.recurrent_td3) are added here when that package lands.
+from sb3_plume.recurrent_td3 import (  # noqa: E402
+    RDPG,
+    EpisodicReplayBuffer,
+    MlpLstmPolicy,
+    RecurrentTD3,
+    RecurrentTD3Policy,
+    export_policy,
+    load_exported_policy,
+)
 
-__all__ = ["__version__", "register_envs"]
+__all__ = [
+    "RDPG",
+    "EpisodicReplayBuffer",
+    "MlpLstmPolicy",
+    "RecurrentTD3",
+    "RecurrentTD3Policy",
+    "__version__",
+    "export_policy",
+    "load_exported_policy",
+    "register_envs",
+]

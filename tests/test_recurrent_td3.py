@@ -68,9 +68,9 @@ def test_online_memory_equals_replayed_memory():
     # Random warm-up actions plus noise: the memory must consume exactly what the buffer stores.
     model = make_model(learning_starts=1_000)
     model.learn(10)  # one CueRecall episode, no training
-    episode = model.replay_buffer.sample(1)
+    episode = model._time_major(model.replay_buffer.sample(1))  # the networks are time-major
     with th.no_grad():
-        replayed = model.actor.memory_sequence(episode.observations, episode.actions)[0, -1]
+        replayed = model.actor.memory_sequence(episode.observations, episode.actions)[-1, 0]
     assert model._last_rnn_states is not None
     th.testing.assert_close(model._last_rnn_states[0][-1, 0], replayed, atol=1e-5, rtol=1e-5)
 
@@ -80,9 +80,9 @@ def test_collected_actions_follow_the_replayed_history():
     # memory of the steps before it: acting and training see the same h_t (no off-by-one).
     model = make_model(learning_starts=0, action_noise=None, gradient_steps=0)
     model.learn(20)
-    data = model.replay_buffer.sample(4)
+    data = model._time_major(model.replay_buffer.sample(4))
     with th.no_grad():
-        memory = model.actor.memory_sequence(data.observations, data.actions)[:, :-1]
+        memory = model.actor.memory_sequence(data.observations, data.actions)[:-1]
         replayed_actions = model.actor(data.observations, memory)
     th.testing.assert_close(replayed_actions, data.actions, atol=1e-5, rtol=1e-5)
 

@@ -32,7 +32,13 @@ ACTIVATIONS: dict[str, type[nn.Module]] = {
 }
 # Constructor arguments that describe the networks (optimizer settings do not travel).
 NETWORK_KWARGS = (
-    "net_arch", "features_dim", "rnn_hidden_size", "n_rnn_layers", "rnn_type", "n_critics", "share_critic_rnn"
+    "net_arch",
+    "features_dim",
+    "rnn_hidden_size",
+    "n_rnn_layers",
+    "rnn_type",
+    "n_critics",
+    "share_critic_rnn",
 )
 
 
@@ -57,9 +63,7 @@ def _box_from_json(data: dict[str, Any]) -> spaces.Box:
     return spaces.Box(low=low, high=high, dtype=dtype)  # type: ignore[arg-type]
 
 
-def export_policy(
-    model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, env_id: str | None = None
-) -> Path:
+def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, env_id: str | None = None) -> Path:
     """
     Write a policy's weights and a JSON manifest into the folder ``path``.
 

@@ -52,7 +52,8 @@ class MemoryEncoder(nn.Module):
         self.n_layers = n_layers
         self.is_lstm = rnn_type == "lstm"
         self.pre = nn.Sequential(nn.Linear(input_dim, features_dim), activation_fn())
-        self.rnn = RNN_CLASSES[rnn_type](features_dim, hidden_size, n_layers, batch_first=True)
+        # Time-major sequences: the CPU (oneDNN) kernels work time-major, batch_first would transpose.
+        self.rnn = RNN_CLASSES[rnn_type](features_dim, hidden_size, n_layers)
         for name, param in self.rnn.named_parameters():
             # Orthogonal recurrent weights keep the gradient norm steady through 200 steps.
             if name.startswith("weight_hh"):
@@ -69,12 +70,12 @@ class MemoryEncoder(nn.Module):
         """
         Memory features of every step of whole episodes, replayed from a zero state.
 
-        :param history: (N, L, input_dim) pairs (o_k, a_k) of steps k = 0 … L−1
-        :return: (N, L + 1, hidden_size); index t summarises steps < t, so ``[:, :-1]`` serves Q(h_t)
-            and ``[:, 1:]`` serves the target's Q(h_{t+1}) from one RNN pass
+        :param history: (L, N, input_dim) time-major pairs (o_k, a_k) of steps k = 0 … L−1
+        :return: (L + 1, N, hidden_size); index t summarises steps < t, so ``[:-1]`` serves Q(h_t)
+            and ``[1:]`` serves the target's Q(h_{t+1}) from one RNN pass
         """
         outputs, _ = self.rnn(self.pre(history))
-        return th.cat([outputs.new_zeros(outputs.shape[0], 1, self.hidden_size), outputs], dim=1)
+        return th.cat([outputs.new_zeros(1, *outputs.shape[1:]), outputs], dim=0)
 
     def step(self, pair: th.Tensor, states: TorchRNNStates) -> TorchRNNStates:
         """
@@ -84,7 +85,7 @@ class MemoryEncoder(nn.Module):
         :param states: each (n_layers, B, hidden_size)
         :return: the advanced states
         """
-        inputs = self.pre(pair).unsqueeze(1)
+        inputs = self.pre(pair).unsqueeze(0)
         if self.is_lstm:
             _, (h, c) = self.rnn(inputs, (states[0].contiguous(), states[1].contiguous()))
             return h, c
@@ -128,7 +129,7 @@ class RecurrentActor(nn.Module):
         self.head = nn.Sequential(mlp_head(features_dim + hidden_size, net_arch, action_dim, activation_fn), nn.Tanh())
 
     def memory_sequence(self, observations: th.Tensor, actions: th.Tensor) -> th.Tensor:
-        """(N, L + 1, hidden) memory features of replayed episodes (see ``MemoryEncoder.sequence``)."""
+        """(L + 1, N, hidden) memory features of time-major replayed episodes (see ``MemoryEncoder.sequence``)."""
         return self.memory.sequence(th.cat([observations, actions], dim=-1))
 
     def forward(self, observations: th.Tensor, memory: th.Tensor) -> th.Tensor:
@@ -196,7 +197,7 @@ class RecurrentCritic(nn.Module):
         )
 
     def memory_sequences(self, observations: th.Tensor, actions: th.Tensor) -> list[th.Tensor]:
-        """One (N, L + 1, hidden) memory sequence per critic (the same tensor when shared)."""
+        """One (L + 1, N, hidden) memory sequence per critic (the same tensor when shared), time-major."""
         history = th.cat([observations, actions], dim=-1)
         sequences = [memory.sequence(history) for memory in self.memories]
         return sequences * self.n_critics if len(sequences) == 1 else sequences

@@ -36,6 +36,8 @@ class RDPG(RecurrentTD3):
     :param replay_buffer_class: Replay buffer class; must be an ``EpisodicReplayBuffer``
     :param replay_buffer_kwargs: Keyword arguments to pass to the replay buffer on creation
     :param max_grad_norm: Clip the gradient norm of actor and critic to this value (``None``: no clip)
+    :param reuse_critic_memory: Let the actor loss read the critic memory of the critic update's pass
+        instead of recomputing it after the critic step (one RNN pass fewer per update)
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
@@ -61,6 +63,7 @@ class RDPG(RecurrentTD3):
         replay_buffer_class: type[ReplayBuffer] | None = None,
         replay_buffer_kwargs: dict[str, Any] | None = None,
         max_grad_norm: float | None = 10.0,
+        reuse_critic_memory: bool = False,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -87,6 +90,7 @@ class RDPG(RecurrentTD3):
             target_policy_noise=0.0,
             target_noise_clip=0.0,
             max_grad_norm=max_grad_norm,
+            reuse_critic_memory=reuse_critic_memory,
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,
             policy_kwargs=policy_kwargs,

@@ -61,6 +61,9 @@ class RecurrentTD3(TD3):
     :param target_noise_clip: Limit for the absolute value of the target policy smoothing noise
     :param max_grad_norm: Clip the gradient norm of actor and critics to this value (``None``: no clip);
         recurrent gradients through long episodes can explode
+    :param reuse_critic_memory: Let the actor loss read Q1's memory from the critic update's pass,
+        computed before that critic step, instead of recomputing it with the updated critic (one
+        RNN pass fewer per update; the actor then sees a memory one critic step old)
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
@@ -94,6 +97,7 @@ class RecurrentTD3(TD3):
         target_policy_noise: float = 0.2,
         target_noise_clip: float = 0.5,
         max_grad_norm: float | None = 10.0,
+        reuse_critic_memory: bool = False,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -132,6 +136,7 @@ class RecurrentTD3(TD3):
         self.target_policy_noise = target_policy_noise
         self.target_noise_clip = target_noise_clip
         self.max_grad_norm = max_grad_norm
+        self.reuse_critic_memory = reuse_critic_memory
         # Online actor memory of each training env, advanced with the executed actions.
         self._last_rnn_states: TorchRNNStates | None = None
         if _init_setup_model:
@@ -228,18 +233,23 @@ class RecurrentTD3(TD3):
             for group in optimizer.param_groups:
                 group["lr"] = learning_rate * group.get("lr_scale", 1.0)
 
+    @staticmethod
+    def _time_major(data: EpisodicReplayBufferSamples) -> EpisodicReplayBufferSamples:
+        """(N, L, ·) → (L, N, ·), the layout of the networks' RNNs (one cheap copy of the small inputs)."""
+        return EpisodicReplayBufferSamples(*(tensor.transpose(0, 1).contiguous() for tensor in data))
+
     def _critic_targets(self, data: EpisodicReplayBufferSamples) -> th.Tensor:
         """y_t = r_t + γ (1 − d_t) min_j Q'_j(o_{t+1}, h_{t+1}, ã), ã = μ'(o_{t+1}, h_{t+1}) + clipped noise."""
         with th.no_grad():
             # One pass per target memory: index t + 1 of the sequence is h_{t+1} (it includes step t).
-            next_memory = self.actor_target.memory_sequence(data.observations, data.actions)[:, 1:]
+            next_memory = self.actor_target.memory_sequence(data.observations, data.actions)[1:]
             next_actions = self.actor_target(data.next_observations, next_memory)
             if self.target_policy_noise > 0:
                 noise = th.randn_like(next_actions) * self.target_policy_noise
                 next_actions = next_actions + noise.clamp(-self.target_noise_clip, self.target_noise_clip)
             next_actions = next_actions.clamp(-1, 1)
             critic_memories = self.critic_target.memory_sequences(data.observations, data.actions)
-            next_q = self.critic_target(data.next_observations, next_actions, [m[:, 1:] for m in critic_memories])
+            next_q = self.critic_target(data.next_observations, next_actions, [m[1:] for m in critic_memories])
             next_q_min = th.stack(next_q).min(dim=0).values
             return data.rewards + (1 - data.dones) * self.gamma * next_q_min
 
@@ -262,13 +272,13 @@ class RecurrentTD3(TD3):
         actor_losses, critic_losses, critic_norms, actor_norms = [], [], [], []
         for _ in range(gradient_steps):
             self._n_updates += 1
-            data = self.replay_buffer.sample(batch_size, env=self._vec_normalize_env)
+            data = self._time_major(self.replay_buffer.sample(batch_size, env=self._vec_normalize_env))
             # Losses are averaged over real steps only; padding contributes nothing.
             n_real_steps = data.mask.sum()
             target_q = self._critic_targets(data)
 
             # Q_j(o_t, h_t, a_t): index t of each memory sequence summarises steps < t.
-            memories = [m[:, :-1] for m in self.critic.memory_sequences(data.observations, data.actions)]
+            memories = [m[:-1] for m in self.critic.memory_sequences(data.observations, data.actions)]
             current_q = self.critic(data.observations, data.actions, memories)
             critic_loss = sum(((q - target_q) ** 2 * data.mask).sum() for q in current_q) / n_real_steps
             assert isinstance(critic_loss, th.Tensor)
@@ -276,16 +286,21 @@ class RecurrentTD3(TD3):
             critic_norms.append(self._step(self.critic.optimizer, self.critic, critic_loss))
 
             if self._n_updates % self.policy_delay == 0:
-                actor_memory = self.actor.memory_sequence(data.observations, data.actions)[:, :-1]
+                actor_memory = self.actor.memory_sequence(data.observations, data.actions)[:-1]
                 actions = self.actor(data.observations, actor_memory)
-                # The critic memory depends only on replayed (o, a), not on the actor: recompute it
-                # with the just-updated critic but without gradient, so the actor loss trains
-                # neither the critic's RNN nor anything behind it.
-                with th.no_grad():
-                    q1_memory = self.critic.memories[0].sequence(
-                        th.cat([data.observations, data.actions], dim=-1)
-                    )[:, :-1]
+                # The critic memory reads replayed (o, a) only, never the actor's output, so it enters
+                # the actor loss detached: the actor loss cannot train the critic's RNN.
+                if self.reuse_critic_memory:
+                    # From the pass before this critic step: saves one RNN pass per update.
+                    q1_memory = memories[0].detach()
+                else:
+                    with th.no_grad():
+                        history = th.cat([data.observations, data.actions], dim=-1)
+                        q1_memory = self.critic.memories[0].sequence(history)[:-1]
+                # Frozen critic: gradients reach the actions only, none is computed for critic weights.
+                self.critic.requires_grad_(False)
                 q1 = self.critic.q1_forward(data.observations, actions, q1_memory)
+                self.critic.requires_grad_(True)
                 actor_loss = -(q1 * data.mask).sum() / n_real_steps
                 actor_losses.append(actor_loss.item())
                 actor_norms.append(self._step(self.actor.optimizer, self.actor, actor_loss))

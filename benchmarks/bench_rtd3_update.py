@@ -1,0 +1,122 @@
+"""Time one RecurrentTD3 gradient update: N = 32 episodes × T = 200 steps, actor + twin critics + targets.
+
+A script, not a test: ``python benchmarks/bench_rtd3_update.py``. One torch thread. It measures the
+default configuration (separate RNNs for actor, Q1 and Q2; the actor loss recomputes Q1's memory
+with the updated critic) and the two speed levers (``share_critic_rnn=True``,
+``reuse_critic_memory=True``), at hidden sizes 128 and 64, and RDPG. Results go to
+``results/benchmarks.md`` (section ``rtd3_update``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+import gymnasium as gym
+import numpy as np
+import torch as th
+from gymnasium import spaces
+from stable_baselines3.common.logger import configure
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # run as a plain script
+
+from benchmarks.report import write_section  # noqa: E402
+from sb3_plume.recurrent_td3 import RDPG, RecurrentTD3  # noqa: E402
+
+N_EPISODES, T, TARGET_MS = 32, 200, 150.0
+
+
+class PlumeShapedEnv(gym.Env):
+    """Spaces of PlumeTracking-v0 (obs Box(5,), action Box(1,)); never stepped, the buffer is filled directly."""
+
+    observation_space = spaces.Box(-10, 10, (5,), np.float32)
+    action_space = spaces.Box(-1, 1, (1,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        return np.zeros(5, np.float32), {}
+
+    def step(self, action):
+        return np.zeros(5, np.float32), 0.0, False, False, {}
+
+
+def build(algo: type[RecurrentTD3], hidden: int, share: bool, reuse: bool) -> RecurrentTD3:
+    model = algo(
+        "MlpLstmPolicy",
+        PlumeShapedEnv(),
+        batch_size=N_EPISODES,
+        buffer_size=50 * T,
+        seed=0,
+        policy_kwargs=dict(features_dim=hidden, rnn_hidden_size=hidden, net_arch=[hidden], share_critic_rnn=share),
+        reuse_critic_memory=reuse,
+    )
+    model.policy_delay = 1  # time the full update: critics, actor and targets every call
+    model.set_logger(configure(None, [""]))
+    rng = np.random.default_rng(0)
+    for _ in range(N_EPISODES + 8):  # full-length episodes: L = T in every batch
+        for t in range(T):
+            obs, next_obs, action = rng.standard_normal((1, 5)), rng.standard_normal((1, 5)), rng.uniform(-1, 1, (1, 1))
+            model.replay_buffer.add(obs, next_obs, action, rng.standard_normal(1), np.array([t == T - 1]), [{}])
+    return model
+
+
+def time_update(model: RecurrentTD3, repeats: int) -> tuple[float, float]:
+    """(min, median) milliseconds of one ``train(gradient_steps=1)`` call, sampling included."""
+    model.train(gradient_steps=1, batch_size=N_EPISODES)  # warm-up (allocations, oneDNN primitives)
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        model.train(gradient_steps=1, batch_size=N_EPISODES)
+        times.append(time.perf_counter() - start)
+    return 1e3 * min(times), 1e3 * float(np.median(times))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--repeats", type=int, default=10)
+    parser.add_argument("--no-write", action="store_true", help="print only, do not update results/benchmarks.md")
+    args = parser.parse_args()
+    th.set_num_threads(1)
+
+    configs = [
+        ("RecurrentTD3", 128, False, False, "default: separate RNNs (actor, Q1, Q2), Q1 memory recomputed"),
+        ("RecurrentTD3", 128, False, True, "+ reuse_critic_memory"),
+        ("RecurrentTD3", 128, True, False, "+ share_critic_rnn"),
+        ("RecurrentTD3", 128, True, True, "+ share_critic_rnn + reuse_critic_memory"),
+        ("RecurrentTD3", 64, False, False, "default"),
+        ("RecurrentTD3", 64, True, True, "+ share_critic_rnn + reuse_critic_memory"),
+        ("RDPG", 128, False, False, "one critic, default"),
+        ("RDPG", 128, False, True, "one critic + reuse_critic_memory"),
+    ]
+    load_before = os.getloadavg()[0]
+    rows = []
+    for name, hidden, share, reuse, label in configs:
+        algo = RDPG if name == "RDPG" else RecurrentTD3
+        best, median = time_update(build(algo, hidden, share, reuse), args.repeats)
+        rows.append(f"| {name} | {hidden} | {label} | {best:.0f} | {median:.0f} |")
+        print(rows[-1], flush=True)
+    load_after = os.getloadavg()[0]
+
+    body = "\n".join(
+        [
+            f"One gradient update (sample + critic step + actor step + polyak) on N = {N_EPISODES} "
+            f"full-length episodes of T = {T} steps, obs 5, action 1, one torch thread, "
+            f"{args.repeats} repeats after a warm-up. Target: ≤ {TARGET_MS:.0f} ms at hidden 128.",
+            "",
+            "| algorithm | hidden | configuration | min ms | median ms |",
+            "|---|---|---|---|---|",
+            *rows,
+            "",
+            f"1-minute load average before / after: {load_before:.2f} / {load_after:.2f} on "
+            f"{os.cpu_count()} cores (values above 1 mean other processes shared the CPU and the "
+            "times are inflated; compare rows of one run with each other).",
+        ]
+    )
+    if not args.no_write:
+        write_section(name="rtd3_update", title="Recurrent TD3 gradient update", body=body,
+                      command="python benchmarks/bench_rtd3_update.py")  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,83 @@
+"""Train or replay sb3_plume agents with rl-zoo3 itself: ``python -m sb3_plume.zoo train|enjoy ...``.
+
+rl-zoo3 keeps its algorithms in the plain dict ``rl_zoo3.utils.ALGOS``; this entry point adds
+``rtd3`` (:class:`~sb3_plume.recurrent_td3.RecurrentTD3`) and ``rdpg`` (:class:`~sb3_plume.recurrent_td3.RDPG`)
+to it and then calls rl-zoo3's own ``train()`` or ``enjoy()`` with the remaining arguments. Defaults
+filled in when absent: ``--env sb3_plume/PlumeTracking-v0``, ``--gym-packages sb3_plume`` and
+``--conf-file zoo_configs/<algo>.yml``. Example::
+
+    python -m sb3_plume.zoo train --algo rtd3 -n 20000 --seed 0 -f logs/
+
+rl-zoo3 trains one run at the ``zeta`` of the config's ``env_kwargs``; the curriculum is ``sb3_plume train``.
+rl-zoo3 reads its run folders with an unsafe YAML loader: never load run folders from strangers.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from sb3_plume.envs import PLUME_TRACKING_ID
+from sb3_plume.experiments.settings import CONFIG_DIR
+
+COMMANDS = ("train", "enjoy")
+
+
+def register_algorithms() -> dict:
+    """Add ``rtd3`` and ``rdpg`` to rl-zoo3's ``ALGOS`` (idempotent) and return the dict."""
+    from rl_zoo3.utils import ALGOS
+
+    from sb3_plume.recurrent_td3 import RDPG, RecurrentTD3
+
+    ALGOS["rtd3"] = RecurrentTD3
+    ALGOS["rdpg"] = RDPG
+    return ALGOS
+
+
+def _has(args: list[str], *flags: str) -> bool:
+    return any(a == f or a.startswith(f + "=") for a in args for f in flags)
+
+
+def zoo_arguments(command: str, args: list[str]) -> list[str]:
+    """``args`` with this package's defaults for env, gym packages and (for train) the config file."""
+    args = list(args)
+    if not _has(args, "--env"):
+        args += ["--env", PLUME_TRACKING_ID]
+    if not _has(args, "--gym-packages"):
+        args += ["--gym-packages", "sb3_plume"]
+    if command == "train" and not _has(args, "--conf-file", "-conf", "--conf"):
+        algo = next((args[i + 1] for i, a in enumerate(args[:-1]) if a == "--algo"), "ppo")
+        config = CONFIG_DIR / f"{algo}.yml"
+        if config.is_file():
+            args += ["--conf-file", str(config)]
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] not in COMMANDS:
+        print(f"usage: python -m sb3_plume.zoo {{{','.join(COMMANDS)}}} [rl-zoo3 arguments]", file=sys.stderr)
+        return 2
+    command, rest = argv[0], argv[1:]
+    try:
+        import rl_zoo3  # noqa: F401
+    except ImportError as exc:
+        raise ValueError("rl-zoo3 is not installed: pip install 'sb3_plume[zoo]'") from exc
+    register_algorithms()
+    saved = sys.argv
+    sys.argv = [f"rl_zoo3 {command}", *zoo_arguments(command, rest)]
+    try:
+        if command == "train":
+            from rl_zoo3.train import train
+
+            train()
+        else:
+            from rl_zoo3.enjoy import enjoy
+
+            enjoy()
+    finally:
+        sys.argv = saved
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,43 @@
+"""The rl-zoo3 entry point trains with the shipped configs, rtd3 and rdpg added to rl-zoo3's ALGOS."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+TINY = ["-n", "150", "--seed", "0", "--eval-freq", "-1", "--num-threads", "1", "-params", "buffer_size:5000",
+        "learning_starts:50"]
+
+
+def zoo(tmp_path: Path, *args: str, module: bool = True) -> subprocess.CompletedProcess:
+    entry = ["-m", "sb3_plume.zoo"] if module else ["-m", "sb3_plume", "zoo"]
+    cmd = [sys.executable, *entry, "train", *args, "-f", str(tmp_path / "logs")]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=tmp_path,
+                          env={**os.environ, "OMP_NUM_THREADS": "1"})
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    return done
+
+
+def test_register_algorithms() -> None:
+    from sb3_plume.recurrent_td3 import RDPG, RecurrentTD3
+    from sb3_plume.zoo import register_algorithms, zoo_arguments
+
+    algos = register_algorithms()
+    assert algos["rtd3"] is RecurrentTD3 and algos["rdpg"] is RDPG and "td3" in algos
+    args = zoo_arguments("train", ["--algo", "rtd3"])
+    assert args[args.index("--env") + 1] == "sb3_plume/PlumeTracking-v0"
+    assert args[args.index("--gym-packages") + 1] == "sb3_plume"
+    assert args[args.index("--conf-file") + 1].endswith("zoo_configs/rtd3.yml")
+
+
+def test_zoo_trains_td3(tmp_path: Path) -> None:
+    zoo(tmp_path, "--algo", "td3", *TINY, "batch_size:16", "policy_kwargs:dict(net_arch=[16])", module=False)
+    assert list((tmp_path / "logs" / "td3").glob("sb3_plume-PlumeTracking-v0_1/sb3_plume-PlumeTracking-v0.zip"))
+
+
+def test_zoo_trains_rtd3(tmp_path: Path) -> None:
+    zoo(tmp_path, "--algo", "rtd3", *TINY, "batch_size:2",
+        "policy_kwargs:dict(net_arch=[16], features_dim=16, rnn_hidden_size=16)")
+    assert list((tmp_path / "logs" / "rtd3").glob("sb3_plume-PlumeTracking-v0_1/sb3_plume-PlumeTracking-v0.zip"))

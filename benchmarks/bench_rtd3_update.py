@@ -90,11 +90,13 @@ def main() -> None:
         ("RDPG", 128, False, True, "one critic + reuse_critic_memory"),
     ]
     load_before = os.getloadavg()[0]
-    rows = []
+    rows, best_128 = [], float("inf")
     for name, hidden, share, reuse, label in configs:
         algo = RDPG if name == "RDPG" else RecurrentTD3
         best, median = time_update(build(algo, hidden, share, reuse), args.repeats)
         rows.append(f"| {name} | {hidden} | {label} | {best:.0f} | {median:.0f} |")
+        if name == "RecurrentTD3" and hidden == 128:
+            best_128 = min(best_128, best)
         print(rows[-1], flush=True)
     load_after = os.getloadavg()[0]
 
@@ -107,6 +109,9 @@ def main() -> None:
             "| algorithm | hidden | configuration | min ms | median ms |",
             "|---|---|---|---|---|",
             *rows,
+            "",
+            f"Best RecurrentTD3 hidden-128 figure: {best_128:.0f} ms — target ≤ {TARGET_MS:.0f} ms "
+            f"{'met' if best_128 <= TARGET_MS else 'NOT met'}.",
             "",
             f"1-minute load average before / after: {load_before:.2f} / {load_after:.2f} on "
             f"{os.cpu_count()} cores (values above 1 mean other processes shared the CPU and the "

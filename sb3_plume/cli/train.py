@@ -20,15 +20,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                                    description=__doc__.splitlines()[0],
                                    formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument("--algo", choices=list(ALGORITHMS), default=None,
-                        help="algorithm; default: the --config file's name if it is one, else rtd3")
+                        help="algorithm; None: the --config file's name if it is one, else rtd3")
     parser.add_argument("--stage", choices=[*map(str, range(1, len(STAGE_ZETAS) + 1)), "all"], default=DEFAULTS.stage,
                         help=f"curriculum stage ({stages}) or all")
     parser.add_argument("--config", type=Path, default=None,
-                        help="rl-zoo3 style hyperparameter YAML (default: zoo_configs/<algo>.yml)")
+                        help="rl-zoo3 style hyperparameter YAML; None: zoo_configs/<algo>.yml")
     parser.add_argument("--episodes", type=int, default=DEFAULTS.episodes, help="episodes per stage")
     parser.add_argument("--warmup-fraction", type=float, default=DEFAULTS.warmup_fraction,
                         help="share of each stage's episodes with uniformly random actions and no updates")
-    parser.add_argument("--output", type=Path, default=None, help="run folder (default: runs/<algo>_seed<seed>)")
+    parser.add_argument("--output", type=Path, default=None, help="run folder; None: runs/<algo>_seed<seed>")
     parser.add_argument("--seed", type=int, default=DEFAULTS.seed, help="random seed")
     parser.add_argument("--resume", action="store_true",
                         help="continue an interrupted stage from its last checkpoint; skip finished stages")
@@ -38,7 +38,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help="episodes between evaluations on the Table protocol (0: none)")
     parser.add_argument("--eval-episodes", type=int, default=DEFAULTS.eval_episodes,
                         help="trials per evaluation (0: no evaluation at all)")
-    parser.add_argument("--eval-zeta", type=float, default=None, help="zeta of the evaluations (default: the stage's)")
+    parser.add_argument("--eval-zeta", type=float, default=None, help="zeta of the evaluations; None: the stage's")
     parser.add_argument("--device", default=DEFAULTS.device, help="torch device")
     parser.add_argument("--threads", type=int, default=DEFAULTS.torch_threads, help="torch threads")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")

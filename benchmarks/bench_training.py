@@ -1,0 +1,155 @@
+"""How long a paper-scale curriculum stage (10K episodes) takes, and where the time goes.
+
+Runs one short stage with the shipped config (the paper's network sizes and batch) through the same
+code as ``sb3_plume train``: ``--warmup`` random-action episodes (no updates), then ``--episodes``
+training episodes, timing the simulation (env steps and resets, which include the plume spin-up and
+the zigzag pre-search), acting (``_sample_action``: the policy forward pass and noise) and the
+gradient updates (``train``). A 10K-episode stage is extrapolated as 1K warm-up + 9K training
+episodes, the curriculum as four stages. Results go to ``results/benchmarks.md``.
+
+    python benchmarks/bench_training.py --algo rtd3 td3
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+import torch
+from stable_baselines3.common.callbacks import BaseCallback
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+from benchmarks.report import write_section  # noqa: E402
+from sb3_plume.experiments.curriculum import run_training  # noqa: E402
+from sb3_plume.experiments.settings import PAPER_EPISODES_PER_STAGE, STAGE_ZETAS, TrainSettings  # noqa: E402
+
+
+class Timer(BaseCallback):
+    """Wrap the model's ``train`` and ``_sample_action`` and the envs' ``step``/``reset`` with timers."""
+
+    def __init__(self, warmup: int) -> None:
+        super().__init__()
+        self.warmup = warmup
+        self.seconds: dict[str, dict[str, float]] = {"warmup": defaultdict(float), "training": defaultdict(float)}
+        self.episodes = {"warmup": 0, "training": 0}
+        self.steps = {"warmup": 0, "training": 0}
+        self._phase_started = None
+        self._patched: list[tuple[object, str]] = []
+
+    @property
+    def phase(self) -> str:
+        return "warmup" if self.model._episode_num < self.warmup else "training"
+
+    def _wrap(self, owner, name: str, key: str) -> None:
+        inner = getattr(owner, name)
+
+        def timed(*args, **kwargs):
+            t = time.perf_counter()
+            try:
+                return inner(*args, **kwargs)
+            finally:
+                self.seconds[self.phase][key] += time.perf_counter() - t
+
+        setattr(owner, name, timed)
+        self._patched.append((owner, name))
+
+    def _on_training_start(self) -> None:
+        self._wrap(self.model, "train", "updates")
+        self._wrap(self.model, "_sample_action", "acting")
+        for env in self.training_env.envs:
+            self._wrap(env, "step", "simulation")
+            self._wrap(env, "reset", "simulation")
+        self._phase, self._phase_started = self.phase, time.perf_counter()
+
+    def _close_phase(self) -> None:
+        self.seconds[self._phase]["total"] += time.perf_counter() - self._phase_started
+        self._phase, self._phase_started = self.phase, time.perf_counter()
+
+    def _on_step(self) -> bool:
+        self.steps[self.phase] += 1
+        for done in self.locals["dones"]:
+            if done:
+                self.episodes[self.phase] += 1
+        return True
+
+    def _on_rollout_start(self) -> None:
+        if self.phase != self._phase:
+            self._close_phase()
+
+    def _on_training_end(self) -> None:
+        self._close_phase()
+        for owner, name in self._patched:  # the model is saved next: drop the instance attributes
+            delattr(owner, name)
+
+
+def bench(algo: str, warmup: int, episodes: int, seed: int) -> tuple[dict, Timer]:
+    timer = Timer(warmup)
+    with tempfile.TemporaryDirectory() as out:
+        settings = TrainSettings(algo=algo, stage="1", episodes=warmup + episodes,
+                                 warmup_fraction=warmup / (warmup + episodes), output=Path(out), seed=seed,
+                                 checkpoint_every=0, eval_every=0, eval_episodes=0, progress=False)
+        summary = run_training(settings, [timer])[0]
+    return summary, timer
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--algo", nargs="+", default=["rtd3", "td3"])
+    parser.add_argument("--warmup", type=int, default=40, help="random-action episodes timed")
+    parser.add_argument("--episodes", type=int, default=40, help="training episodes timed")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--no-write", action="store_true", help="print only")
+    args = parser.parse_args()
+    torch.set_num_threads(1)
+
+    rows, notes = [], [f"load average before: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"]
+    for algo in args.algo:
+        summary, timer = bench(algo, args.warmup, args.episodes, args.seed)
+        per_ep = {}
+        for phase in ("warmup", "training"):
+            n = max(timer.episodes[phase], 1)
+            s = timer.seconds[phase]
+            other = s["total"] - s["simulation"] - s["acting"] - s["updates"]
+            per_ep[phase] = {"simulation": s["simulation"] / n, "acting": s["acting"] / n,
+                             "updates": s["updates"] / n, "other": max(other, 0.0) / n, "total": s["total"] / n,
+                             "steps": timer.steps[phase] / n}
+        w, t = per_ep["warmup"], per_ep["training"]
+        n_warm = round(0.1 * PAPER_EPISODES_PER_STAGE)
+        stage_s = n_warm * w["total"] + (PAPER_EPISODES_PER_STAGE - n_warm) * t["total"]
+        shares = {k: (n_warm * w[k] + (PAPER_EPISODES_PER_STAGE - n_warm) * t[k]) / stage_s
+                  for k in ("simulation", "acting", "updates", "other")}
+        rows.append(f"| {algo} | {w['total'] * 1e3:.0f} | {t['simulation'] * 1e3:.0f} | {t['acting'] * 1e3:.0f} | "
+                    f"{t['updates'] * 1e3:.0f} | {t['other'] * 1e3:.0f} | {t['total'] * 1e3:.0f} | {t['steps']:.0f} | "
+                    f"{stage_s / 3600:.2f} h | {len(STAGE_ZETAS) * stage_s / 3600:.2f} h | "
+                    + " / ".join(f"{100 * shares[k]:.0f}" for k in ("simulation", "acting", "updates", "other"))
+                    + " |")
+        notes.append(f"{algo}: {summary['timesteps']} steps in {summary['wall_seconds']:.1f} s wall")
+        print(rows[-1], flush=True)
+
+    notes.append(f"load average after: {os.getloadavg()[0]:.1f}")
+    body = (
+        f"One stage of `sb3_plume train` with the shipped `zoo_configs/<algo>.yml` (paper sizes: 128 units, "
+        f"batch 32 episodes for rtd3), one torch thread, timed over {args.warmup} warm-up (random actions, no "
+        f"updates) and {args.episodes} training episodes at zeta=2; a 10K-episode stage is extrapolated as "
+        f"1K warm-up + 9K training episodes, the curriculum as {len(STAGE_ZETAS)} stages (times per stage vary "
+        f"with episode length, which shrinks as the agent learns to find the source: the estimate is for "
+        f"early-training episodes). Times in ms per episode.\n\n"
+        "| algo | warm-up ep | sim | acting | updates | other | training ep | steps/ep | stage (10K) | "
+        "curriculum (40K) | sim / act / update / other % |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
+        "`sim` = env steps and resets (the plume spin-up and zigzag pre-search happen in reset); `acting` = "
+        "`_sample_action` (policy forward pass, noise, memory update); `updates` = `train` (one gradient step "
+        "per episode); `other` = SB3's loop, replay-buffer writes, logging.\n\n" + "; ".join(notes) + "."
+    )
+    if not args.no_write:
+        write_section("training", "Training speed (one curriculum stage)", body)
+    print(body)
+
+
+if __name__ == "__main__":
+    main()

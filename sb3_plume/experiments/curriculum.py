@@ -111,6 +111,7 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         env = make_training_env(zeta, seed, env_kwargs, n_envs)
         model = build_model(settings.algo, kwargs, env, seed, settings.device, settings.verbose)
         state["initialized_from"] = None
+        state["episodes_before"] = 0
         if stage > 1:
             previous = stage_dir(settings, stage - 1)
             if not (previous / "model.zip").is_file():
@@ -121,6 +122,7 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
             before = json.loads((previous / "summary.json").read_text())
             model.num_timesteps = int(before["timesteps"])
             model._episode_num = int(before["total_episodes"])
+            state["episodes_before"] = int(before["total_episodes"])
             state["initialized_from"] = str(previous / "model.zip")
         state["initial_parameters"] = parameters_digest(model)
 
@@ -166,7 +168,8 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         "stage": stage, "algo": settings.algo, "zeta": zeta, "seed": seed,
         **curriculum.summary(),
         "wall_seconds": wall,
-        "timesteps": int(model.num_timesteps), "total_episodes": int(model._episode_num),
+        "timesteps": int(model.num_timesteps),
+        "total_episodes": int(state.get("episodes_before", 0)) + curriculum.stage_episodes,
         "final_eval": final_eval, "eval_history": evaluation.history,
         "initialized_from": state.get("initialized_from"),
         "initial_parameters": state.get("initial_parameters"), "final_parameters": parameters_digest(model),

@@ -1,0 +1,278 @@
+"""One evaluation protocol for every method: N seeded trials, in parallel, summarised as in Tables I-II.
+
+Every method — hand-coded navigator or Stable-Baselines3 model — runs through :func:`run_trial` via the
+:class:`~sb3_plume.experiments.policies.Policy` interface. Trial ``i`` of a run with seed ``K`` always uses
+the same per-trial seed (a child of ``SeedSequence(K)``), so the numbers do not depend on how many worker
+processes share the trials.
+
+Search time is the env's ``info["time"]`` when the source is found: it counts from the robot's start and
+includes the zigzag pre-search, as the paper's protocol does. Mean and std are over successful trials
+only (std with ``ddof=0``).
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing as mp
+import os
+import time
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from sb3_plume.experiments.policies import Policy, PolicySpec
+
+#: The paper's Table protocol (section V-B): start, source, mean wind, time limit, trials.
+TABLE_START = (80.0, -40.0)
+TABLE_SOURCE = (20.0, 0.0)
+TABLE_MEAN_WIND = (1.0, 0.0)
+TABLE_SECONDS = 400.0
+TABLE_EPISODES = 100
+#: Random sources keep this distance from the walls (m).
+SOURCE_MARGIN = 5.0
+
+
+@dataclass(frozen=True)
+class EvaluationConfig:
+    """Settings of one evaluation run. Lengths in m, times in s.
+
+    :param episodes: number of trials N
+    :param zeta: turbulence of the plume
+    :param mean_wind: U0 (m/s)
+    :param start: fixed start (x, y) m, or None for a random start per trial (the env's rule)
+    :param source: fixed source (x, y) m, or None for a random source per trial
+    :param max_seconds: time limit T per trial (s); 400 in the paper's tests
+    :param seed: seed of the run; trial seeds are derived from it
+    :param workers: worker processes; None = one per CPU core (at most N)
+    :param progress: show a tqdm progress bar on stderr
+    :param keep_trajectories: store each trial's path (m) in its record
+    :param env_kwargs: further :class:`~sb3_plume.envs.PlumeTrackingEnv` keyword arguments
+    """
+
+    episodes: int = TABLE_EPISODES
+    zeta: float = 2.0
+    mean_wind: tuple[float, float] = TABLE_MEAN_WIND
+    start: tuple[float, float] | None = TABLE_START
+    source: tuple[float, float] | None = TABLE_SOURCE
+    max_seconds: float = TABLE_SECONDS
+    seed: int = 0
+    workers: int | None = None
+    progress: bool = True
+    keep_trajectories: bool = True
+    env_kwargs: dict[str, Any] = field(default_factory=dict)
+
+    def validate(self) -> None:
+        """Raise ``ValueError`` naming the first bad setting."""
+        from sb3_plume.simulator import PlumeConfig
+
+        if int(self.episodes) != self.episodes or self.episodes < 1:
+            raise ValueError(f"episodes={self.episodes!r} must be a positive whole number")
+        if not (math.isfinite(self.zeta) and self.zeta >= 0):
+            raise ValueError(f"zeta={self.zeta!r} must be a number >= 0")
+        if not (math.isfinite(self.max_seconds) and self.max_seconds > 0):
+            raise ValueError(f"max_seconds={self.max_seconds!r} must be a positive number of seconds")
+        if self.workers is not None and self.workers < 1:
+            raise ValueError(f"workers={self.workers!r} must be at least 1")
+        # PlumeConfig checks zeta's upper bound, the mean wind and the source against the area.
+        plume = PlumeConfig(zeta=float(self.zeta), mean_wind=tuple(self.mean_wind),
+                            **({} if self.source is None else {"source": tuple(self.source)}))
+        if self.start is not None:
+            plume.check_inside("start", self.start)
+
+    def n_workers(self) -> int:
+        return max(1, min(self.workers or os.cpu_count() or 1, self.episodes))
+
+
+@dataclass
+class TrialRecord:
+    """Outcome of one trial.
+
+    :param index: trial number in the run
+    :param seed: the env seed of this trial
+    :param success: the source was found within the time limit
+    :param outcome: ``"found"``, ``"timeout"`` or ``"left_area"``
+    :param search_time: ``info["time"]`` at success (s), pre-search included; None on failure
+    :param end_time: time at the end of the trial (s)
+    :param presearch_seconds: time spent in the env's zigzag pre-search (s); 0 for navigators
+    :param first_detection_time: time of the first detection (s), None if none
+    :param start: start position (m)
+    :param source: source position (m)
+    :param trajectory: robot positions (m), one per second, start included
+    """
+
+    index: int
+    seed: int
+    success: bool
+    outcome: str
+    search_time: float | None
+    end_time: float
+    presearch_seconds: float
+    first_detection_time: float | None
+    start: tuple[float, float]
+    source: tuple[float, float]
+    trajectory: list[tuple[float, float]] | None = None
+
+
+@dataclass
+class EvaluationResult:
+    """Summary of a run, in the form of the paper's Tables I-II, with every trial's record."""
+
+    method: str
+    zeta: float
+    seed: int
+    episodes: int
+    successes: int
+    success_rate: float
+    mean_search_time: float | None
+    std_search_time: float | None
+    seeds: list[int]
+    start: tuple[float, float] | None
+    source: tuple[float, float] | None
+    mean_wind: tuple[float, float]
+    max_seconds: float
+    workers: int
+    wall_seconds: float
+    trials: list[TrialRecord]
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+    def summary(self) -> str:
+        """One line like a table cell: ``moth zeta=5: 59/100 success, 287.4 +- 112.2 s``."""
+        times = "n/a" if self.mean_search_time is None else f"{self.mean_search_time:.1f} +- {self.std_search_time:.1f} s"
+        return (f"{self.method} zeta={self.zeta:g}: {self.successes}/{self.episodes} success, {times} "
+                f"(seed {self.seed}, {self.wall_seconds:.1f} s wall on {self.workers} workers)")
+
+
+def trial_seeds(seed: int, episodes: int) -> list[int]:
+    """Per-trial env seeds: trial i's seed depends only on (seed, i), never on the number of trials."""
+    return [int(child.generate_state(1)[0]) for child in np.random.SeedSequence(int(seed)).spawn(episodes)]
+
+
+def make_env(config: EvaluationConfig, zigzag_presearch: bool):
+    """The env one worker reuses for all its trials (the raw env: no wrappers are needed here)."""
+    from sb3_plume.envs import PlumeTrackingEnv
+
+    return PlumeTrackingEnv(zeta=config.zeta, mean_wind=config.mean_wind, max_episode_seconds=config.max_seconds,
+                            zigzag_presearch=zigzag_presearch, **config.env_kwargs)
+
+
+def trial_positions(config: EvaluationConfig, seed: int) -> tuple[tuple[float, float] | None, tuple[float, float]]:
+    """Start (None = the env draws it) and source of a trial; random sources come from the trial seed."""
+    if config.source is not None:
+        return config.start, (float(config.source[0]), float(config.source[1]))
+    from sb3_plume.simulator import PlumeConfig
+
+    (x0, x1), (y0, y1) = PlumeConfig().x_range, PlumeConfig().y_range
+    rng = np.random.default_rng([int(seed), 1])
+    m = SOURCE_MARGIN
+    x, y = rng.uniform([x0 + m, y0 + m], [x1 - m, y1 - m])
+    return config.start, (float(x), float(y))
+
+
+def run_trial(env, policy: Policy, config: EvaluationConfig, index: int, seed: int) -> TrialRecord:
+    """Run one trial of ``policy`` on ``env`` to its end."""
+    start, source = trial_positions(config, seed)
+    options: dict[str, Any] = {"source": source}
+    if start is not None:
+        options["start"] = start
+    obs, info = env.reset(seed=seed, options=options)
+    task = env.task
+    start_xy = task.trajectories[0][0]
+    first_detection = info["time"] if info["detected"] else None
+    # A pre-search may already have ended the episode (source reached or time up while zigzagging).
+    done = info["distance_to_source"] < task.task.success_radius or info["time"] >= config.max_seconds - 1e-9
+    success = info["distance_to_source"] < task.task.success_radius
+    policy.reset(obs, info)
+    while not done:
+        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
+        if first_detection is None and info["detected"]:
+            first_detection = info["time"]
+        success = bool(info["is_success"])
+        done = terminated or truncated
+    if success:
+        outcome = "found"
+    elif info["time"] >= config.max_seconds - 1e-9:
+        outcome = "timeout"
+    else:
+        outcome = "left_area"
+    path = [(round(x, 3), round(y, 3)) for x, y in task.trajectories[0]] if config.keep_trajectories else None
+    return TrialRecord(
+        index=index, seed=seed, success=success, outcome=outcome,
+        search_time=float(info["time"]) if success else None, end_time=float(info["time"]),
+        presearch_seconds=float(info["presearch_seconds"]), first_detection_time=first_detection,
+        start=(float(start_xy[0]), float(start_xy[1])), source=source, trajectory=path,
+    )
+
+
+# ---------------------------------------------------------------------- worker processes
+_WORKER: dict[str, Any] = {}
+
+
+def _init_worker(spec: PolicySpec, config: EvaluationConfig) -> None:
+    # A failing initializer makes Pool respawn workers forever: keep the error and raise it in a task.
+    try:
+        policy = spec.build()
+        _WORKER.update(policy=policy, env=make_env(config, policy.zigzag_presearch), config=config)
+    except Exception as exc:  # noqa: BLE001 - re-raised in the parent by _run_in_worker
+        _WORKER["error"] = exc
+
+
+def _run_in_worker(job: tuple[int, int]) -> TrialRecord:
+    if "error" in _WORKER:
+        raise _WORKER["error"]
+    index, seed = job
+    return run_trial(_WORKER["env"], _WORKER["policy"], _WORKER["config"], index, seed)
+
+
+def evaluate(spec: PolicySpec | Policy, config: EvaluationConfig, method: str | None = None) -> EvaluationResult:
+    """Run ``config.episodes`` trials of a method and summarise them.
+
+    :param spec: a :class:`PolicySpec` (any number of workers) or an already built :class:`Policy`
+        (runs in this process)
+    :param config: the protocol
+    :param method: name recorded in the result; defaults to ``spec.method``
+    """
+    from tqdm.auto import tqdm
+
+    config.validate()
+    if isinstance(spec, PolicySpec):
+        spec.validate()
+    seeds = trial_seeds(config.seed, config.episodes)
+    jobs = list(enumerate(seeds))
+    workers = config.n_workers() if isinstance(spec, PolicySpec) else 1
+    name = method or getattr(spec, "method", type(spec).__name__)
+    started = time.perf_counter()
+    bar = tqdm(total=len(jobs), desc=f"{name} zeta={config.zeta:g}", disable=not config.progress, unit="trial")
+    records: list[TrialRecord] = []
+    if workers == 1:
+        policy = spec.build() if isinstance(spec, PolicySpec) else spec
+        env = make_env(config, policy.zigzag_presearch)
+        for index, seed in jobs:
+            records.append(run_trial(env, policy, config, index, seed))
+            bar.update()
+    else:
+        # spawn: safe with torch and numba threads in the parent; workers import the package once each.
+        with mp.get_context("spawn").Pool(workers, initializer=_init_worker, initargs=(spec, config)) as pool:
+            for record in pool.imap_unordered(_run_in_worker, jobs):
+                records.append(record)
+                bar.update()
+    bar.close()
+    records.sort(key=lambda r: r.index)
+    return summarise(name, config, records, workers, time.perf_counter() - started)
+
+
+def summarise(method: str, config: EvaluationConfig, records: list[TrialRecord], workers: int,
+              wall_seconds: float) -> EvaluationResult:
+    """Success rate and search-time statistics over the successful trials."""
+    times = np.array([r.search_time for r in records if r.success], dtype=float)
+    return EvaluationResult(
+        method=method, zeta=float(config.zeta), seed=int(config.seed), episodes=len(records),
+        successes=int(times.size), success_rate=times.size / len(records),
+        mean_search_time=float(times.mean()) if times.size else None,
+        std_search_time=float(times.std()) if times.size else None,
+        seeds=[r.seed for r in records], start=config.start, source=config.source,
+        mean_wind=tuple(config.mean_wind), max_seconds=float(config.max_seconds), workers=workers,
+        wall_seconds=round(wall_seconds, 3), trials=records,
+    )

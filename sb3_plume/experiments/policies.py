@@ -1,0 +1,153 @@
+"""Policy adapters: one interface through which the evaluation drives every method.
+
+A :class:`Policy` is reset with the first ``(obs, info)`` of an episode and returns one env action per
+step from the latest ``(obs, info)``. Hand-coded navigators read ``info`` (never ``info["source"]``);
+Stable-Baselines3 models read ``obs`` and, when recurrent, carry their hidden state between steps.
+:class:`PolicySpec` names a method in plain data, so worker processes can build their own copy.
+"""
+
+from __future__ import annotations
+
+import inspect
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+#: Hand-coded navigators by CLI name.
+NAVIGATOR_METHODS = ("moth", "surge-cast", "bayesian", "infotaxis", "zigzag")
+#: Trained models by CLI name; they need ``--model``.
+MODEL_METHODS = ("rtd3", "td3", "rdpg", "ppo_lstm")
+METHODS = NAVIGATOR_METHODS + MODEL_METHODS
+
+
+class Policy(Protocol):
+    """What the evaluation needs from a method."""
+
+    #: Whether the env should zigzag until the first detection inside ``reset`` (the paper's protocol
+    #: for learned policies); navigators run their own find-plume behaviour and see every step.
+    zigzag_presearch: bool
+
+    def reset(self, obs: np.ndarray, info: dict[str, Any]) -> None:
+        """Start an episode."""
+
+    def act(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        """Env action for the latest observation."""
+
+
+class NavigatorPolicy:
+    """A hand-coded :class:`~sb3_plume.navigators.Navigator` as a :class:`Policy`."""
+
+    zigzag_presearch = False
+
+    def __init__(self, navigator) -> None:
+        self.navigator = navigator
+
+    def reset(self, obs: np.ndarray, info: dict[str, Any]) -> None:
+        self.navigator.reset(_sensed(info))
+
+    def act(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        return self.navigator.action(_sensed(info))
+
+
+def _sensed(info: dict[str, Any]) -> dict[str, Any]:
+    """``info`` without what a robot cannot sense, so no navigator can peek at the source."""
+    return {k: v for k, v in info.items() if k not in ("source", "distance_to_source", "is_success")}
+
+
+class ModelPolicy:
+    """A Stable-Baselines3 model as a :class:`Policy`, deterministic.
+
+    If ``model.predict`` accepts ``state`` (sb3-contrib RecurrentPPO, RecurrentTD3), the hidden state and
+    ``episode_start`` are threaded through as SB3's ``evaluate_policy`` does: ``state=None`` and
+    ``episode_start=True`` on the first step of an episode.
+    """
+
+    zigzag_presearch = True
+
+    def __init__(self, model) -> None:
+        self.model = model
+        self.recurrent = "state" in inspect.signature(model.predict).parameters
+        self._state = None
+        self._episode_start = np.ones(1, dtype=bool)
+
+    def reset(self, obs: np.ndarray, info: dict[str, Any]) -> None:
+        self._state = None
+        self._episode_start = np.ones(1, dtype=bool)
+
+    def act(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
+        if self.recurrent:
+            action, self._state = self.model.predict(obs, state=self._state, episode_start=self._episode_start,
+                                                     deterministic=True)
+            self._episode_start = np.zeros(1, dtype=bool)
+        else:
+            action, _ = self.model.predict(obs, deterministic=True)
+        return np.asarray(action, dtype=np.float32).reshape(1)
+
+
+@dataclass(frozen=True)
+class PolicySpec:
+    """A method in plain data.
+
+    :param method: one of :data:`METHODS`
+    :param model_path: saved model (``.zip``) or weights-only export directory, for model methods
+    :param kwargs: constructor keyword arguments of the navigator (overriding its defaults)
+    """
+
+    method: str
+    model_path: str | None = None
+    kwargs: dict[str, Any] = field(default_factory=dict)
+
+    def validate(self) -> None:
+        """Raise ``ValueError``/``FileNotFoundError`` for an unknown method or a missing model."""
+        if self.method not in METHODS:
+            raise ValueError(f"unknown method {self.method!r}; choose one of {', '.join(METHODS)}")
+        if self.method in MODEL_METHODS:
+            if self.model_path is None:
+                raise ValueError(f"method {self.method!r} needs --model PATH (a saved model)")
+            if not Path(self.model_path).exists() and not Path(str(self.model_path) + ".zip").exists():
+                raise FileNotFoundError(f"model file {self.model_path!r} does not exist")
+
+    def build(self) -> Policy:
+        """A fresh policy (loads the model, builds the navigator)."""
+        self.validate()
+        if self.method in MODEL_METHODS:
+            return ModelPolicy(load_model(self.method, str(self.model_path)))
+        return NavigatorPolicy(build_navigator(self.method, **self.kwargs))
+
+
+def build_navigator(method: str, **kwargs: Any):
+    """The hand-coded navigator of ``method`` with its default (recorded) parameters."""
+    from sb3_plume import navigators
+
+    classes = {"moth": "MothNavigator", "surge-cast": "SurgeCastNavigator", "bayesian": "BayesianNavigator",
+               "infotaxis": "InfotaxisNavigator", "zigzag": "ZigzagNavigator"}
+    return getattr(navigators, classes[method])(**kwargs)
+
+
+def load_model(method: str, path: str):
+    """Load a saved model with the class that matches ``method`` (imported lazily: torch is slow to import)."""
+    import torch
+
+    torch.set_num_threads(1)  # one process per core already; more threads only contend
+    if method == "td3":
+        from stable_baselines3 import TD3
+
+        return TD3.load(path, device="cpu")
+    if method == "ppo_lstm":
+        from sb3_contrib import RecurrentPPO
+
+        return RecurrentPPO.load(path, device="cpu")
+    # rtd3 and rdpg are both RecurrentTD3 (RDPG = its ablation without the TD3 tricks).
+    if Path(path).is_dir():
+        try:
+            from sb3_plume.recurrent_td3.export import load_exported
+        except ImportError as exc:
+            raise ValueError(f"{path!r} is a directory, but this version cannot load weights-only exports") from exc
+        return load_exported(path)
+    try:
+        from sb3_plume.recurrent_td3 import RecurrentTD3
+    except ImportError as exc:
+        raise ValueError(f"method {method!r} needs sb3_plume.recurrent_td3, which is not available: {exc}") from exc
+    return RecurrentTD3.load(path, device="cpu")

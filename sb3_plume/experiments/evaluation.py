@@ -140,7 +140,9 @@ class EvaluationResult:
 
     def summary(self) -> str:
         """One line like a table cell: ``moth zeta=5: 59/100 success, 287.4 +- 112.2 s``."""
-        times = "n/a" if self.mean_search_time is None else f"{self.mean_search_time:.1f} +- {self.std_search_time:.1f} s"
+        times = "n/a"
+        if self.mean_search_time is not None:
+            times = f"{self.mean_search_time:.1f} +- {self.std_search_time:.1f} s"
         return (f"{self.method} zeta={self.zeta:g}: {self.successes}/{self.episodes} success, {times} "
                 f"(seed {self.seed}, {self.wall_seconds:.1f} s wall on {self.workers} workers)")
 

@@ -216,3 +216,12 @@ def test_vec_env_matches_single_envs():
             running[i] = not dones[i]
     venv.env_method("set_zeta", 5.0, indices=[1])
     assert venv.task.sim.configs[1].zeta == 5.0 and venv.task.sim.configs[0].zeta == 4.0
+
+
+def test_docstring_example_runs():
+    import doctest
+
+    from sb3_plume.envs import plume_tracking
+
+    failures, tried = doctest.testmod(plume_tracking, raise_on_error=False)
+    assert tried > 0 and failures == 0

@@ -1,0 +1,81 @@
+"""``sb3_plume evaluate``: run the Table protocol for one method and print (and optionally save) the result.
+
+    sb3_plume evaluate --method moth --zeta 5 --episodes 100 --json moth_z5.json
+    sb3_plume evaluate --method rtd3 --model runs/rtd3/final.zip --zeta 5
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from sb3_plume.experiments.evaluation import (
+    TABLE_EPISODES,
+    TABLE_MEAN_WIND,
+    TABLE_SECONDS,
+    TABLE_SOURCE,
+    TABLE_START,
+    EvaluationConfig,
+)
+from sb3_plume.experiments.policies import METHODS, PolicySpec
+
+
+def add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
+    """The method and protocol options shared by ``evaluate`` and ``plot trajectories``."""
+    parser.add_argument("--method", required=True, metavar="METHOD", help=f"one of: {', '.join(METHODS)}")
+    parser.add_argument("--model", default=None, metavar="PATH",
+                        help="saved model (.zip) or export directory, for rtd3, td3, rdpg, ppo_lstm")
+    parser.add_argument("--zeta", type=float, default=2.0, help="turbulence (default 2)")
+    parser.add_argument("--start", type=float, nargs=2, default=TABLE_START, metavar=("X", "Y"),
+                        help="start position in m (default 80 -40)")
+    parser.add_argument("--source", type=float, nargs=2, default=TABLE_SOURCE, metavar=("X", "Y"),
+                        help="source position in m (default 20 0)")
+    parser.add_argument("--random-start", action="store_true", help="draw a random start per trial")
+    parser.add_argument("--random-source", action="store_true", help="draw a random source per trial")
+    parser.add_argument("--mean-wind", type=float, nargs=2, default=TABLE_MEAN_WIND, metavar=("UX", "UY"),
+                        help="mean wind U0 in m/s (default 1 0)")
+    parser.add_argument("--max-steps", type=float, default=TABLE_SECONDS, metavar="S",
+                        help="time limit per trial in 1-s steps (default 400)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
+
+
+def protocol_from_args(args: argparse.Namespace, **overrides) -> tuple[PolicySpec, EvaluationConfig]:
+    """The method and protocol the arguments describe, validated (``ValueError`` on a bad value)."""
+    spec = PolicySpec(args.method, model_path=args.model)
+    spec.validate()
+    settings = dict(
+        zeta=args.zeta, mean_wind=tuple(args.mean_wind), max_seconds=args.max_steps, seed=args.seed,
+        start=None if args.random_start else tuple(args.start),
+        source=None if args.random_source else tuple(args.source),
+    )
+    settings.update(overrides)
+    config = EvaluationConfig(**settings)
+    config.validate()
+    return spec, config
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser("evaluate", help="evaluate a method under the paper's Table protocol",
+                                   description=__doc__.splitlines()[0])
+    add_protocol_arguments(parser)
+    parser.add_argument("--episodes", type=int, default=TABLE_EPISODES, help="trials (default 100)")
+    parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    parser.add_argument("--json", type=Path, default=None, metavar="FILE", help="write the result as JSON")
+    parser.add_argument("--no-trajectories", action="store_true", help="leave the paths out of the JSON")
+    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from sb3_plume.experiments.evaluation import evaluate
+
+    if args.json is not None and not args.json.parent.exists():
+        raise FileNotFoundError(f"directory {str(args.json.parent)!r} for --json does not exist")
+    spec, config = protocol_from_args(args, episodes=args.episodes, workers=args.workers,
+                                      progress=not args.no_progress, keep_trajectories=not args.no_trajectories)
+    result = evaluate(spec, config)
+    print(result.summary())
+    if args.json is not None:
+        args.json.write_text(json.dumps(result.to_dict(), indent=1))
+    return 0

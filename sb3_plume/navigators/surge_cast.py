@@ -1,0 +1,70 @@
+"""Surge / cast: the simplest detection-driven strategy (``shared/spec/baselines.md`` §2, last paragraph).
+
+Upwind while odour was sensed within ``lost_time`` s; otherwise crosswind casts of growing length,
+alternating sides, centred on the place the plume was lost; after ``max_casts`` fruitless casts, back to
+the zigzag.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from sb3_plume.navigators.base import Navigator
+from sb3_plume.navigators.zigzag import ZigzagNavigator
+
+
+class SurgeCastNavigator(Navigator):
+    """Surge upwind on odour, cast crosswind when it is lost.
+
+    :param lost_time: non-detection time (s) after which the surge turns into casting; 2 s, as the moth's
+        lambda
+    :param first_cast: duration of the first cast leg (s); each later leg is ``cast_growth`` times longer
+        than the one before, so the casts sweep both sides of the lost plume ever wider
+    :param cast_growth: ratio between successive cast legs
+    :param max_casts: legs flown before giving up and zigzagging again
+    :param cast_upwind: angle (rad) of a cast leg from pure crosswind, toward upwind (a slight upwind bias
+        keeps the robot from drifting down the plume)
+    :param zigzag: keyword arguments of the find-plume :class:`ZigzagNavigator`
+    """
+
+    def __init__(self, x_range=(0.0, 100.0), y_range=(-50.0, 50.0), lost_time: float = 2.0,
+                 first_cast: float = 4.0, cast_growth: float = 2.0, max_casts: int = 5,
+                 cast_upwind: float = math.radians(10.0), zigzag: dict[str, Any] | None = None) -> None:
+        super().__init__(x_range, y_range)
+        if not (lost_time > 0 and first_cast > 0 and cast_growth >= 1 and max_casts >= 1):
+            raise ValueError("lost_time and first_cast must be > 0 s, cast_growth >= 1, max_casts >= 1")
+        self.lost_time, self.first_cast, self.cast_growth = float(lost_time), float(first_cast), float(cast_growth)
+        self.max_casts, self.cast_upwind = int(max_casts), float(cast_upwind)
+        self.zigzag = ZigzagNavigator(x_range, y_range, **(zigzag or {}))
+        self.tracking = False
+        self._cast = 0
+        self._cast_end = 0.0
+        self._side = 1
+
+    def reset(self, info: dict[str, Any]) -> None:
+        self.zigzag.reset(info)
+        self.tracking = False
+        self._cast = 0
+
+    def heading(self, info: dict[str, Any]) -> float:
+        upwind = math.atan2(-info["wind"][1], -info["wind"][0])
+        t, delta = float(info["time"]), float(info["time_since_detection"])
+        if info["detected"]:
+            self.tracking, self._cast = True, 0
+        if not self.tracking:
+            return self.zigzag.heading(info)
+        if delta <= self.lost_time:
+            return upwind
+        if self._cast == 0 or t >= self._cast_end:
+            if self._cast >= self.max_casts:
+                self.tracking = False
+                self.zigzag.reset(info)
+                return self.zigzag.heading(info)
+            # The first leg covers first_cast; each later one crosses back over the lost point and beyond.
+            length = self.first_cast if self._cast == 0 else self.first_cast * (1 + self.cast_growth) \
+                * self.cast_growth ** (self._cast - 1)
+            self._side = -self._side if self._cast else 1
+            self._cast += 1
+            self._cast_end = t + length
+        return upwind + self._side * (math.pi / 2 - self.cast_upwind)

@@ -1,0 +1,108 @@
+"""Hand-coded navigators: each finds a laminar plume's source, and their inner models behave."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from sb3_plume.envs import PlumeTrackingEnv
+from sb3_plume.experiments.evaluation import EvaluationConfig, run_trial
+from sb3_plume.experiments.policies import NavigatorPolicy, build_navigator
+from sb3_plume.navigators import InfotaxisNavigator, MothNavigator, SourceMap, ZigzagNavigator, wrap_angle
+
+
+def laminar_env(**kwargs) -> PlumeTrackingEnv:
+    return PlumeTrackingEnv(zeta=1.0, max_episode_seconds=300.0, zigzag_presearch=False, **kwargs)
+
+
+@pytest.mark.parametrize("method", ["moth", "surge-cast", "bayesian", "infotaxis"])
+def test_finds_source_in_laminar_plume(method):
+    config = EvaluationConfig(episodes=1, zeta=1.0, start=(60.0, -20.0), max_seconds=300.0, keep_trajectories=False)
+    env = laminar_env()
+    record = run_trial(env, NavigatorPolicy(build_navigator(method)), config, index=0, seed=3)
+    assert record.success, record
+
+
+def test_navigators_never_read_the_source():
+    info = {"position": np.array([60.0, -20.0]), "heading": 0.0, "wind": np.array([1.0, 0.0]),
+            "concentration": 0.0, "detected": True, "time": 0.0, "time_since_detection": 0.0,
+            "presearch_seconds": 0.0}
+    for method in ("moth", "surge-cast", "bayesian", "infotaxis", "zigzag"):
+        nav = build_navigator(method)
+        nav.reset(info)  # a KeyError here would mean the navigator reads what a robot cannot sense
+        assert np.isfinite(nav.action(dict(info, time=1.0))).all()
+
+
+def test_zigzag_stays_inside_the_area():
+    env = PlumeTrackingEnv(zeta=2.0, max_episode_seconds=3000.0, zigzag_presearch=False, threshold=1e12)
+    nav = ZigzagNavigator()
+    _, info = env.reset(seed=0, options={"start": (50.0, 0.0), "source": (20.0, 0.0)})
+    nav.reset(info)
+    for _ in range(1500):
+        _, _, terminated, truncated, info = env.step(nav.action(info))
+        x, y = info["position"]
+        assert 0.0 <= x <= 100.0 and -50.0 <= y <= 50.0
+        assert not terminated or info["is_success"]
+        if terminated:
+            break
+
+
+def test_moth_turns_to_track_in_then_track_out():
+    nav = MothNavigator()
+    base = {"position": np.array([50.0, 0.0]), "heading": math.pi / 2, "wind": np.array([1.0, 0.0]),
+            "time": 10.0, "time_since_detection": math.inf, "detected": False}
+    nav.reset(base)
+    # Upwind is -x; heading +y is clockwise of upflow (pi), so the offset side is -1.
+    psi = nav.heading(dict(base, detected=True, time_since_detection=0.0))
+    assert nav.mode.value == "track_in"
+    assert math.isclose(wrap_angle(psi), wrap_angle(math.pi - math.radians(30.0)))
+    nav.heading(dict(base, time=13.0, time_since_detection=3.0, position=np.array([47.0, 0.0])))
+    assert nav.mode.value == "track_out"
+    assert len(nav.memory) == 1
+    for k in range(10):
+        nav._remember(np.array([float(k), 0.0]))
+    assert len(nav.memory) == nav.max_memory  # the cap on remembered detection points
+
+
+def test_moth_waypoint_timeout_falls_back_to_find():
+    nav = MothNavigator()
+    info = {"position": np.array([50.0, 0.0]), "heading": 0.0, "wind": np.array([1.0, 0.0]), "time": 0.0,
+            "time_since_detection": 0.0, "detected": True}
+    nav.reset(info)
+    nav.heading(info)
+    # Never reaches any waypoint: each one times out after 15 s; with one remembered point, track-out plus
+    # a 4-vertex bowtie end in FIND after at most 5 * 15 s.
+    for t in range(3, 3 + 5 * 15 + 2):
+        nav.heading(dict(info, detected=False, time=float(t), time_since_detection=float(t)))
+    assert nav.mode.value == "find"
+
+
+def test_bayesian_posterior_normalised_and_upwind():
+    source_map = SourceMap()
+    wind = np.array([1.0, 0.0])
+    robot = np.array([60.0, 0.0])
+    for k in range(60):
+        source_map.update(robot, k % 5 == 0, wind)
+        assert math.isclose(source_map.posterior().sum(), 1.0, rel_tol=1e-9)
+    b = source_map.posterior()
+    x = source_map.xc
+    # With the wind blowing toward +x, the mass lies upwind (smaller x) of the detections.
+    assert b[x < robot[0]].sum() > 0.8 > 0.05 > b[x > robot[0] + 5.0].sum()
+    assert source_map.most_probable()[0] < robot[0]
+
+
+def test_infotaxis_entropy_decreases_on_average():
+    env = laminar_env()
+    nav = InfotaxisNavigator(zigzag_until_detection=False)
+    _, info = env.reset(seed=1, options={"start": (50.0, 5.0), "source": (20.0, 0.0)})
+    nav.reset(info)
+    entropies = [nav.entropy()]
+    for _ in range(40):
+        _, _, terminated, _, info = env.step(nav.action(info))
+        entropies.append(nav.entropy())
+        if terminated:
+            break
+    assert np.mean(np.diff(entropies)) < 0
+    assert entropies[-1] < entropies[0]

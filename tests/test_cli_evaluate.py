@@ -1,0 +1,48 @@
+"""``sb3_plume evaluate`` and ``sb3_plume plot`` through a subprocess, as a user runs them."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+
+def run_cli(*args: str, cwd=None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "sb3_plume", *args], capture_output=True, text=True, timeout=120,
+                          cwd=cwd)
+
+
+def test_evaluate_writes_json(tmp_path):
+    out = tmp_path / "moth.json"
+    proc = run_cli("evaluate", "--method", "moth", "--zeta", "2", "--episodes", "2", "--max-steps", "60",
+                   "--seed", "3", "--workers", "1", "--no-progress", "--json", str(out))
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(out.read_text())
+    assert data["method"] == "moth" and data["episodes"] == 2 and data["zeta"] == 2.0 and data["seed"] == 3
+    assert 0.0 <= data["success_rate"] <= 1.0 and len(data["trials"]) == 2
+
+
+@pytest.mark.parametrize("args", [
+    ["--method", "teleport"],
+    ["--method", "rtd3"],
+    ["--method", "td3", "--model", "does/not/exist.zip"],
+    ["--method", "moth", "--zeta", "-1"],
+    ["--method", "moth", "--start", "150", "0"],
+    ["--method", "moth", "--source", "20", "-70"],
+    ["--method", "moth", "--episodes", "0"],
+])
+def test_bad_input_one_line_no_traceback(args):
+    proc = run_cli("evaluate", *args, "--no-progress")
+    assert proc.returncode != 0
+    assert "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+
+
+def test_plot_trajectories(tmp_path):
+    out = tmp_path / "traj.png"
+    proc = run_cli("plot", "trajectories", "--method", "moth", "--zeta", "2", "--seed", "0", "--max-steps", "60",
+                   "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

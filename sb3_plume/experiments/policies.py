@@ -139,15 +139,11 @@ def load_model(method: str, path: str):
         from sb3_contrib import RecurrentPPO
 
         return RecurrentPPO.load(path, device="cpu")
-    # rtd3 and rdpg are both RecurrentTD3 (RDPG = its ablation without the TD3 tricks).
-    if Path(path).is_dir():
-        try:
-            from sb3_plume.recurrent_td3.export import load_exported
-        except ImportError as exc:
-            raise ValueError(f"{path!r} is a directory, but this version cannot load weights-only exports") from exc
-        return load_exported(path)
+    # A directory is a weights-only export (sb3_plume.recurrent_td3.export): the policy alone, no pickles.
     try:
-        from sb3_plume.recurrent_td3 import RecurrentTD3
+        from sb3_plume.recurrent_td3 import RDPG, RecurrentTD3, load_exported_policy
     except ImportError as exc:
         raise ValueError(f"method {method!r} needs sb3_plume.recurrent_td3, which is not available: {exc}") from exc
-    return RecurrentTD3.load(path, device="cpu")
+    if Path(path).is_dir():
+        return load_exported_policy(path, device="cpu")
+    return (RDPG if method == "rdpg" else RecurrentTD3).load(path, device="cpu")

@@ -111,32 +111,43 @@ def memory_per_env(n_envs: int = 16) -> float:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--steps", type=int, default=4000, help="robot steps of the single-env run")
-    parser.add_argument("--pompy-seconds", type=int, default=20, help="simulated seconds of the pompy run")
+    parser.add_argument("--steps", type=int, default=4000, help="robot steps of each single-env run")
+    parser.add_argument("--pompy-seconds", type=int, default=10, help="simulated seconds of each pompy run")
+    parser.add_argument("--repeats", type=int, default=3, help="interleaved repetitions; the median is reported")
     parser.add_argument("--no-write", action="store_true", help="print only; do not update results/benchmarks.md")
     args = parser.parse_args()
+    load_before = os.getloadavg()[0]
     try:
         import torch
 
         torch.set_num_threads(1)
     except ImportError:
         pass
-    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
-    single = bench_single(args.steps)
-    batch = bench_batch(16, max(args.steps // 16, 50))
-    ref, ref_filaments = bench_pompy(args.pompy_seconds)
+    # Interleave the runs so that a slow spell of a shared machine hits all of them alike.
+    single, batch, ref = [], [], []
+    for _ in range(args.repeats):
+        single.append(bench_single(args.steps))
+        batch.append(bench_batch(16, max(args.steps // 16, 50)))
+        sps, ref_filaments = bench_pompy(args.pompy_seconds)
+        ref.append(sps)
+    med = {name: float(np.median(v)) for name, v in (("single", single), ("batch", batch), ("ref", ref))}
     mem = memory_per_env()
     rows = [
-        ("sb3_plume, one env (`PlumeTrackingEnv`)", single, single / ref, ">= 2,000"),
-        ("sb3_plume, batch of 16 (`PlumeTrackingVecEnv`), total", batch, batch / ref, ">= 10,000"),
+        ("sb3_plume, one env (`PlumeTrackingEnv`)", single, med["single"] / med["ref"], ">= 2,000"),
+        ("sb3_plume, batch of 16 (`PlumeTrackingVecEnv`), total", batch, med["batch"] / med["ref"], ">= 10,000"),
         (f"pompy 0.1.1 reference (~{ref_filaments} filaments)", ref, 1.0, "-"),
     ]
-    body = "| run | robot steps/s | ratio to pompy | target |\n|---|---|---|---|\n"
-    body += "\n".join(f"| {name} | {sps:,.0f} | {ratio:,.1f}x | {target} |" for name, sps, ratio, target in rows)
+    body = "| run | robot steps/s, median | min - max | ratio to pompy (medians) | target |\n|---|---|---|---|---|\n"
+    body += "\n".join(
+        f"| {name} | {np.median(v):,.0f} | {min(v):,.0f} - {max(v):,.0f} | {ratio:,.1f}x | {target} |"
+        for name, v, ratio, target in rows
+    )
     body += (
         f"\n\nMemory: {mem:.2f} MB per env (peak traced allocations of a 16-env batch over 400 s; target: a few MB)."
-        "\n\nSetting: zeta = 5, source (20, 0), 400-s episodes with resets included, wind dt = 0.1 s, "
-        "filament dt = 0.5 s, one core."
+        f"\n\nSetting: zeta = 5, source (20, 0), 400-s episodes with resets included, wind dt = 0.1 s, "
+        f"filament dt = 0.5 s, one core, {args.repeats} interleaved repetitions. Load average before the run: "
+        f"{load_before:.2f}. The machine is a shared VM: repeated runs of this script have varied by up "
+        "to 1.8x; compare rows of one run, not runs."
     )
     print(body)
     if not args.no_write:

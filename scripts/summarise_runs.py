@@ -1,0 +1,63 @@
+"""Summarise `sb3_plume train` run folders into results/training_runs.md (and a JSON copy of the stages).
+
+    python scripts/summarise_runs.py runs/rtd3_e1500 runs/td3_e1500 ... [--out results/training_runs.md]
+
+For each run: the command that made it (rebuilt from its run.json), then one row per finished stage with
+the training success rate (all episodes and the last 100, exploration noise on) and the final evaluation
+on the Table protocol (deterministic policy, start (80, -40), 400 s).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def command_of(settings: dict) -> str:
+    parts = ["sb3_plume train", f"--algo {settings['algo']}", f"--stage {settings['stage']}"]
+    if settings.get("config"):
+        parts.append(f"--config {settings['config']}")
+    parts += [f"--episodes {settings['episodes']}", f"--output {settings['output']}", f"--seed {settings['seed']}",
+              f"--checkpoint-every {settings['checkpoint_every']}", f"--eval-every {settings['eval_every']}",
+              f"--eval-episodes {settings['eval_episodes']}"]
+    return " ".join(parts)
+
+
+def pct(value: float | None) -> str:
+    return "—" if value is None else f"{100 * value:.0f}%"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("runs", nargs="+", type=Path)
+    parser.add_argument("--out", type=Path, default=Path("results/training_runs.md"))
+    args = parser.parse_args()
+    lines = ["# Training runs", "", "Written by `python scripts/summarise_runs.py " + " ".join(map(str, args.runs))
+             + "`.", "", "Training success uses the exploration noise; the evaluation is deterministic, on the Table "
+             "protocol (start (80, -40), source (20, 0), 400 s) at the stage's zeta.", ""]
+    stages_json = {}
+    for run in args.runs:
+        meta = json.loads((run / "run.json").read_text())
+        hp = meta["hyperparams"]
+        lines += [f"## {run.name}", "", f"`{command_of(meta['settings'])}`", "",
+                  f"gamma = {hp.get('gamma')}, batch = {hp.get('batch_size')}, lr = {hp.get('learning_rate')}, "
+                  f"policy_kwargs = {hp.get('policy_kwargs')}", "",
+                  "| stage | zeta | episodes | train success (all / last 100) | eval success | eval trials | wall (s) |",
+                  "|---|---|---|---|---|---|---|"]
+        for summary_path in sorted(run.glob("stage*/summary.json")):
+            s = json.loads(summary_path.read_text())
+            stages_json[f"{run.name}/{summary_path.parent.name}"] = s
+            final = s.get("final_eval") or {}
+            lines.append(f"| {s['stage']} | {s['zeta']:g} | {s['episodes']} | {pct(s['success_rate'])} / "
+                         f"{pct(s['success_rate_last100'])} | {pct(final.get('success_rate'))} | "
+                         f"{final.get('episodes', '—')} | {s['wall_seconds']:.0f} |")
+        lines.append("")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text("\n".join(lines))
+    args.out.with_suffix(".json").write_text(json.dumps(stages_json, indent=2))
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()

@@ -18,6 +18,15 @@ if TYPE_CHECKING:
 FRAME_SIZE = 480
 
 
+def style_area_axes(ax, config: PlumeConfig) -> None:
+    """Limits, equal aspect and metre labels of a plot of the search area."""
+    ax.set_xlim(*config.x_range)
+    ax.set_ylim(*config.y_range)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+
+
 class PlumeRenderer:
     """Draws one robot of a :class:`PlumeTask` into an RGB array of ``FRAME_SIZE`` x ``FRAME_SIZE``."""
 
@@ -54,11 +63,7 @@ class PlumeRenderer:
         ax.plot(path[-1, 0], path[-1, 1], "o", color="tab:blue", ms=6)
         src = task.sim.source[i]
         ax.plot(src[0], src[1], "*", color="tab:red", ms=14, label="source")
-        ax.set_xlim(*cfg.x_range)
-        ax.set_ylim(*cfg.y_range)
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
+        style_area_axes(ax, cfg)
         ax.set_title(f"t = {task.time[i]:.0f} s, zeta = {task.sim.configs[i].zeta:g}", fontsize=10)
         self.fig.canvas.draw()
         frame = np.asarray(self.fig.canvas.buffer_rgba())[..., :3].copy()

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sb3_plume.envs.rendering import style_area_axes
 from sb3_plume.experiments.evaluation import EvaluationConfig, make_env, run_trial, trial_seeds
 from sb3_plume.experiments.policies import PolicySpec
 
@@ -45,12 +46,7 @@ def plot_trajectories(spec: PolicySpec, config: EvaluationConfig, out: str | Pat
         ax.plot(path[pre:, 0], path[pre:, 1], color="tab:blue", lw=1.2)
         ax.plot(*record.start, "s", color="tab:green", ms=6)
         ax.plot(*record.source, "*", color="tab:red", ms=13)
-        cfg = env.task.plume_config
-        ax.set_xlim(*cfg.x_range)
-        ax.set_ylim(*cfg.y_range)
-        ax.set_aspect("equal")
-        ax.set_xlabel("x (m)")
-        ax.set_ylabel("y (m)")
+        style_area_axes(ax, env.task.plume_config)
         ax.set_title(f"{spec.method}, zeta={config.zeta:g}: {record.outcome} at {record.end_time:.0f} s", fontsize=9)
     for k in range(n, rows * cols):
         axes[k // cols][k % cols].axis("off")

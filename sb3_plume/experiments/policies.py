@@ -15,6 +15,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from sb3_plume import pretrained
+
 #: Hand-coded navigators by CLI name.
 NAVIGATOR_METHODS = ("moth", "surge-cast", "bayesian", "infotaxis", "zigzag")
 #: Trained models by CLI name; they need ``--model``.
@@ -91,7 +93,8 @@ class PolicySpec:
     """A method in plain data.
 
     :param method: one of :data:`METHODS`
-    :param model_path: saved model (``.zip``) or weights-only export directory, for model methods
+    :param model_path: saved model (``.zip``), weights-only export directory, or ``pretrained:NAME`` for a
+        shipped agent, for model methods
     :param kwargs: constructor keyword arguments of the navigator (overriding its defaults)
     """
 
@@ -106,14 +109,15 @@ class PolicySpec:
         if self.method in MODEL_METHODS:
             if self.model_path is None:
                 raise ValueError(f"method {self.method!r} needs --model PATH (a saved model)")
-            if not Path(self.model_path).exists() and not Path(str(self.model_path) + ".zip").exists():
+            path = pretrained.resolve(self.model_path)
+            if not Path(path).exists() and not Path(path + ".zip").exists():
                 raise FileNotFoundError(f"model file {self.model_path!r} does not exist")
 
     def build(self) -> Policy:
         """A fresh policy (loads the model, builds the navigator)."""
         self.validate()
         if self.method in MODEL_METHODS:
-            return ModelPolicy(load_model(self.method, str(self.model_path)))
+            return ModelPolicy(load_model(self.method, pretrained.resolve(str(self.model_path))))
         return NavigatorPolicy(build_navigator(self.method, **self.kwargs))
 
 

@@ -1,0 +1,42 @@
+"""Agents trained with this package, shipped as weights-only exports (``policy.pt`` + ``manifest.json``).
+
+Each agent is a folder next to this file with a ``README.md`` that names the command that trained it and
+its evaluation. Load one without unpickling anything::
+
+    from sb3_plume import pretrained
+    policy = pretrained.load("rtd3_plume")          # a RecurrentTD3Policy
+    action, state = policy.predict(obs, state=None, episode_start=[True], deterministic=True)
+
+On the command line, ``--model pretrained:rtd3_plume`` names the same folder.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+PREFIX = "pretrained:"
+_ROOT = Path(__file__).resolve().parent
+
+
+def available() -> list[str]:
+    """Names of the shipped agents."""
+    return sorted(p.name for p in _ROOT.iterdir() if (p / "manifest.json").is_file())
+
+
+def path(name: str) -> Path:
+    """Folder of the shipped agent ``name``."""
+    if name not in available():
+        raise ValueError(f"no pretrained agent {name!r}; available: {', '.join(available()) or 'none'}")
+    return _ROOT / name
+
+
+def resolve(model: str) -> str:
+    """``model`` itself, or the folder it names when written ``pretrained:NAME``."""
+    return str(path(model[len(PREFIX):])) if model.startswith(PREFIX) else model
+
+
+def load(name: str, device: str = "cpu"):
+    """The policy of the shipped agent ``name`` (``torch.load(weights_only=True)`` underneath)."""
+    from sb3_plume.recurrent_td3.export import load_exported_policy
+
+    return load_exported_policy(path(name), device=device)

@@ -43,7 +43,8 @@ def main() -> None:
         lines += [f"## {run.name}", "", f"`{command_of(meta['settings'])}`", "",
                   f"gamma = {hp.get('gamma')}, batch = {hp.get('batch_size')}, lr = {hp.get('learning_rate')}, "
                   f"policy_kwargs = {hp.get('policy_kwargs')}", "",
-                  "| stage | zeta | episodes | train success (all / last 100) | eval success | eval trials | wall (s) |",
+                  "| stage | zeta | episodes | train success (all / last 100) | eval success | eval trials "
+                  "| wall (s) |",
                   "|---|---|---|---|---|---|---|"]
         for summary_path in sorted(run.glob("stage*/summary.json")):
             s = json.loads(summary_path.read_text())

@@ -24,6 +24,7 @@ sb3_plume/PlumeTracking-v0:
   train_freq: [1, "episode"]   # one learning step after each collected episode (Algorithm 1)
   gradient_steps: 1
   reuse_critic_memory: true   # the actor loss reuses Q1's memory from the critic pass (one RNN pass fewer)
+  actor_regularization: 0.001 # NOT in the paper: penalise squared pre-tanh actions (the paper-sized run saturated, circling)
   policy_delay: 1              # Algorithm 1 updates the actor at every learning step
   # sigma = c = 10: degrees of heading on the +-90 deg action range -> 10/90 = 0.111 in SB3's scaled [-1, 1]
   target_policy_noise: 0.111   # target smoothing noise std, sigma

@@ -132,6 +132,10 @@ class RecurrentActor(nn.Module):
         """(L + 1, N, hidden) memory features of time-major replayed episodes (see ``MemoryEncoder.sequence``)."""
         return self.memory.sequence(th.cat([observations, actions], dim=-1))
 
+    def pre_activation(self, observations: th.Tensor, memory: th.Tensor) -> th.Tensor:
+        """The action before the final tanh (unbounded)."""
+        return self.head[0](th.cat([self.current(observations), memory], dim=-1))
+
     def forward(self, observations: th.Tensor, memory: th.Tensor) -> th.Tensor:
         """Scaled action in [−1, 1] from the current observation and the memory feature (any batch shape)."""
         return self.head(th.cat([self.current(observations), memory], dim=-1))

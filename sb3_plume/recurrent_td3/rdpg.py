@@ -38,6 +38,9 @@ class RDPG(RecurrentTD3):
     :param max_grad_norm: Clip the gradient norm of actor and critic to this value (``None``: no clip)
     :param reuse_critic_memory: Let the actor loss read the critic memory of the critic update's pass
         instead of recomputing it after the critic step (one RNN pass fewer per update)
+    :param actor_regularization: Weight of a penalty on the squared pre-tanh actions in the actor loss
+        (0: none, the paper). A saturated tanh has no gradient, so an actor pushed to +-1 early stays
+        there; on the plume task that is circling in place (``zoo_configs/rtd3_fast.yml`` uses 1e-3)
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
@@ -64,6 +67,7 @@ class RDPG(RecurrentTD3):
         replay_buffer_kwargs: dict[str, Any] | None = None,
         max_grad_norm: float | None = 10.0,
         reuse_critic_memory: bool = False,
+        actor_regularization: float = 0.0,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -91,6 +95,7 @@ class RDPG(RecurrentTD3):
             target_noise_clip=0.0,
             max_grad_norm=max_grad_norm,
             reuse_critic_memory=reuse_critic_memory,
+            actor_regularization=actor_regularization,
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,
             policy_kwargs=policy_kwargs,

@@ -64,6 +64,9 @@ class RecurrentTD3(TD3):
     :param reuse_critic_memory: Let the actor loss read Q1's memory from the critic update's pass,
         computed before that critic step, instead of recomputing it with the updated critic (one
         RNN pass fewer per update; the actor then sees a memory one critic step old)
+    :param actor_regularization: Weight of a penalty on the squared pre-tanh actions in the actor loss
+        (0: none, the paper). A saturated tanh has no gradient, so an actor pushed to +-1 early stays
+        there; on the plume task that is circling in place (``zoo_configs/rtd3_fast.yml`` uses 1e-3)
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
@@ -98,6 +101,7 @@ class RecurrentTD3(TD3):
         target_noise_clip: float = 0.5,
         max_grad_norm: float | None = 10.0,
         reuse_critic_memory: bool = False,
+        actor_regularization: float = 0.0,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -137,6 +141,9 @@ class RecurrentTD3(TD3):
         self.target_noise_clip = target_noise_clip
         self.max_grad_norm = max_grad_norm
         self.reuse_critic_memory = reuse_critic_memory
+        if not (actor_regularization >= 0.0):
+            raise ValueError(f"actor_regularization={actor_regularization!r} must be >= 0")
+        self.actor_regularization = actor_regularization
         # Online actor memory of each training env, advanced with the executed actions.
         self._last_rnn_states: TorchRNNStates | None = None
         if _init_setup_model:
@@ -269,7 +276,7 @@ class RecurrentTD3(TD3):
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
 
-        actor_losses, critic_losses, critic_norms, actor_norms = [], [], [], []
+        actor_losses, critic_losses, critic_norms, actor_norms, pre_action_sizes = [], [], [], [], []
         for _ in range(gradient_steps):
             self._n_updates += 1
             data = self._time_major(self.replay_buffer.sample(batch_size, env=self._vec_normalize_env))
@@ -287,7 +294,8 @@ class RecurrentTD3(TD3):
 
             if self._n_updates % self.policy_delay == 0:
                 actor_memory = self.actor.memory_sequence(data.observations, data.actions)[:-1]
-                actions = self.actor(data.observations, actor_memory)
+                pre_actions = self.actor.pre_activation(data.observations, actor_memory)
+                actions = th.tanh(pre_actions)
                 # The critic memory reads replayed (o, a) only, never the actor's output, so it enters
                 # the actor loss detached: the actor loss cannot train the critic's RNN.
                 if self.reuse_critic_memory:
@@ -302,6 +310,11 @@ class RecurrentTD3(TD3):
                 q1 = self.critic.q1_forward(data.observations, actions, q1_memory)
                 self.critic.requires_grad_(True)
                 actor_loss = -(q1 * data.mask).sum() / n_real_steps
+                if self.actor_regularization > 0:
+                    # Keeps the actor off the flat ends of its tanh, where its gradient vanishes for good.
+                    penalty = ((pre_actions**2).sum(dim=-1) * data.mask).sum() / n_real_steps
+                    actor_loss = actor_loss + self.actor_regularization * penalty
+                pre_action_sizes.append(pre_actions.detach().abs().mean().item())
                 actor_losses.append(actor_loss.item())
                 actor_norms.append(self._step(self.actor.optimizer, self.actor, actor_loss))
 
@@ -314,6 +327,7 @@ class RecurrentTD3(TD3):
         if actor_losses:
             self.logger.record("train/actor_loss", np.mean(actor_losses))
             self.logger.record("train/actor_grad_norm", np.mean(actor_norms))
+            self.logger.record("train/actor_pre_tanh_abs", np.mean(pre_action_sizes))
 
     # --- saving --------------------------------------------------------------------------------
 

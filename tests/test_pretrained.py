@@ -1,0 +1,37 @@
+"""The shipped agents: listed, loaded without unpickling, and run through the evaluation protocol."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sb3_plume import pretrained
+from sb3_plume.experiments.evaluation import EvaluationConfig, evaluate
+from sb3_plume.experiments.policies import PolicySpec
+
+
+def test_at_least_one_agent_is_shipped_with_its_manifest_and_readme():
+    names = pretrained.available()
+    assert names
+    for name in names:
+        folder = pretrained.path(name)
+        manifest = json.loads((folder / "manifest.json").read_text())
+        assert manifest["env_id"] == "sb3_plume/PlumeTracking-v0"
+        assert (folder / "README.md").read_text().strip()
+
+
+@pytest.mark.parametrize("name", pretrained.available())
+def test_shipped_agent_acts_and_runs_through_the_protocol(name):
+    policy = pretrained.load(name)
+    obs = np.zeros((1, 5), dtype=np.float32)
+    action, state = policy.predict(obs, state=None, episode_start=np.array([True]), deterministic=True)
+    assert action.shape == (1, 1) and -1.0 <= float(action[0, 0]) <= 1.0
+    config = EvaluationConfig(episodes=2, zeta=2.0, max_seconds=60.0, workers=1, progress=False)
+    result = evaluate(PolicySpec("rtd3", model_path=f"pretrained:{name}"), config, method="rtd3")
+    assert result.episodes == 2 and 0.0 <= result.success_rate <= 1.0
+
+
+def test_unknown_agent_names_the_available_ones():
+    with pytest.raises(ValueError, match="no pretrained agent 'nope'; available"):
+        pretrained.path("nope")
+    assert pretrained.resolve("some/file.zip") == "some/file.zip"

@@ -40,7 +40,12 @@ def main() -> None:
     for run in args.runs:
         meta = json.loads((run / "run.json").read_text())
         hp = meta["hyperparams"]
-        lines += [f"## {run.name}", "", f"`{command_of(meta['settings'])}`", "",
+        lines += [f"## {run.name}", "", f"`{command_of(meta['settings'])}`", ""]
+        if meta["settings"]["stage"] != "all":
+            stages = ", ".join(p.parent.name[len("stage"):] for p in sorted(run.glob("stage*/summary.json")))
+            lines += [f"Run one stage per call (`--stage` {stages} in turn, same other arguments); run.json keeps "
+                      "the last call.", ""]
+        lines += [
                   f"gamma = {hp.get('gamma')}, batch = {hp.get('batch_size')}, lr = {hp.get('learning_rate')}, "
                   f"policy_kwargs = {hp.get('policy_kwargs')}", "",
                   "| stage | zeta | episodes | train success (all / last 100) | eval success | eval trials "

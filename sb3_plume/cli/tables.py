@@ -14,7 +14,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         description=__doc__.splitlines()[0],
     )
     for method in ("rtd3", "td3", "rdpg"):
-        parser.add_argument(f"--{method}", metavar="PATH", help=f"saved {method} model (.zip or export folder)")
+        parser.add_argument(f"--{method}", metavar="PATH",
+                            help=f"saved {method} model (.zip, export folder or pretrained:NAME)")
     parser.add_argument("--methods", nargs="+", default=["moth", "bayesian", "td3", "rdpg", "rtd3"],
                         help="methods to include (default: the paper's five)")
     parser.add_argument("--zetas", nargs="+", type=float, default=[2.0, 5.0], help="turbulence values")
@@ -27,11 +28,13 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from sb3_plume import pretrained
     from sb3_plume.experiments.policies import METHODS
     from sb3_plume.experiments.tables import regenerate_tables, tables_markdown, write_tables
 
     models = {m: getattr(args, m) for m in ("rtd3", "td3", "rdpg") if getattr(args, m)}
     for method, path in models.items():
+        path = pretrained.resolve(path)
         if not Path(path).exists() and not Path(path + ".zip").exists():
             raise FileNotFoundError(f"--{method} {path!r} does not exist")
     unknown = [m for m in args.methods if m not in METHODS]

@@ -28,18 +28,14 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sb3_plume import pretrained
-    from sb3_plume.experiments.policies import METHODS
+    from sb3_plume.experiments.policies import MODEL_METHODS, PolicySpec
     from sb3_plume.experiments.tables import regenerate_tables, tables_markdown, write_tables
 
     models = {m: getattr(args, m) for m in ("rtd3", "td3", "rdpg") if getattr(args, m)}
-    for method, path in models.items():
-        path = pretrained.resolve(path)
-        if not Path(path).exists() and not Path(path + ".zip").exists():
-            raise FileNotFoundError(f"--{method} {path!r} does not exist")
-    unknown = [m for m in args.methods if m not in METHODS]
-    if unknown:
-        raise ValueError(f"unknown method(s) {unknown!r}; choose from {', '.join(METHODS)}")
+    # Fail before hours of trials: the same checks evaluate() makes (method known, model file present).
+    for method in args.methods:
+        if method not in MODEL_METHODS or method in models:
+            PolicySpec(method, model_path=models.get(method)).validate()
     runs = regenerate_tables(models, tuple(args.methods), tuple(args.zetas), args.episodes, args.seed, args.workers)
     command = "sb3_plume " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     write_tables(runs, Path(args.out), Path(args.json) if args.json else None, command)

@@ -13,6 +13,7 @@ from typing import Any
 
 import numpy as np
 
+from sb3_plume.navigators.base import wrap_angle
 from sb3_plume.navigators.zigzag import ZigzagNavigator
 from sb3_plume.simulator import PlumeConfig, PlumeSimulator
 
@@ -216,7 +217,7 @@ class PlumeTask:
 
     def _move(self, ids: np.ndarray, new_heading: np.ndarray) -> None:
         task = self.task
-        self.heading[ids] = np.mod(new_heading + math.pi, 2.0 * math.pi) - math.pi
+        self.heading[ids] = wrap_angle(new_heading)
         step = task.speed * task.step_seconds
         self.x[ids] += step * np.cos(self.heading[ids])
         self.y[ids] += step * np.sin(self.heading[ids])

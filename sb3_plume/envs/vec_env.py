@@ -80,9 +80,8 @@ class PlumeTrackingVecEnv(VecEnv):
     def env_method(self, method_name: str, *method_args, indices: VecEnvIndices = None, **method_kwargs) -> list[Any]:
         if method_name != "set_zeta":
             raise AttributeError(f"PlumeTrackingVecEnv supports env_method('set_zeta', ...) only, not {method_name!r}")
-        ids = list(self._get_indices(indices))
-        self.task.sim.configure(ids, zeta=float(method_args[0] if method_args else method_kwargs["zeta"]))
-        return [None] * len(ids)
+        self.set_zeta(method_args[0] if method_args else method_kwargs["zeta"], indices)
+        return [None] * len(list(self._get_indices(indices)))
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         ids = self._get_indices(indices)

@@ -19,8 +19,8 @@ import numpy as np
 MAX_TURN = math.pi / 2
 
 
-def wrap_angle(angle: float) -> float:
-    """``angle`` (rad) wrapped to [-pi, pi)."""
+def wrap_angle(angle: float | np.ndarray) -> float | np.ndarray:
+    """``angle`` (rad, a number or an array) wrapped to [-pi, pi)."""
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 

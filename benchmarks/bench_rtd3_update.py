@@ -2,9 +2,11 @@
 
 A script, not a test: ``python benchmarks/bench_rtd3_update.py``. One torch thread. It measures the
 default configuration (separate RNNs for actor, Q1 and Q2; the actor loss recomputes Q1's memory
-with the updated critic) and the two speed levers (``share_critic_rnn=True``,
-``reuse_critic_memory=True``), at hidden sizes 128 and 64, and RDPG. Results go to
-``results/benchmarks.md`` (section ``rtd3_update``).
+with the updated critic) and each speed lever alone and combined: ``reuse_critic_memory``,
+``share_critic_rnn``, bf16 autocast of the recurrent passes (``autocast_dtype="bfloat16"``) and
+training windows (``sequence_length=48, burn_in=16``: 64-step sequences, batch 64 windows, i.e.
+3,072 loss steps against 6,400 padded steps of whole episodes), at hidden sizes 128 and 64, and RDPG.
+Results go to ``results/benchmarks.md`` (section ``rtd3_update``).
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__)))) 
 from benchmarks.report import write_section  # noqa: E402
 from sb3_plume.recurrent_td3 import RDPG, RecurrentTD3  # noqa: E402
 
-N_EPISODES, T, TARGET_MS = 32, 200, 150.0
+N_EPISODES, T, TARGET_MS, FAST_TARGET_MS = 32, 200, 150.0, 80.0
 
 
 class PlumeShapedEnv(gym.Env):
@@ -41,15 +43,20 @@ class PlumeShapedEnv(gym.Env):
         return np.zeros(5, np.float32), 0.0, False, False, {}
 
 
-def build(algo: type[RecurrentTD3], hidden: int, share: bool, reuse: bool) -> RecurrentTD3:
+WINDOWS = dict(sequence_length=48, burn_in=16, batch_size=64)
+BF16 = dict(autocast_dtype="bfloat16")
+
+
+def build(algo: type[RecurrentTD3], hidden: int, share: bool, reuse: bool, **kwargs) -> RecurrentTD3:
     model = algo(
         "MlpLstmPolicy",
         PlumeShapedEnv(),
-        batch_size=N_EPISODES,
+        batch_size=kwargs.pop("batch_size", N_EPISODES),
         buffer_size=50 * T,
         seed=0,
         policy_kwargs=dict(features_dim=hidden, rnn_hidden_size=hidden, net_arch=[hidden], share_critic_rnn=share),
         reuse_critic_memory=reuse,
+        **kwargs,
     )
     model.policy_delay = 1  # time the full update: critics, actor and targets every call
     model.set_logger(configure(None, [""]))
@@ -63,11 +70,11 @@ def build(algo: type[RecurrentTD3], hidden: int, share: bool, reuse: bool) -> Re
 
 def time_update(model: RecurrentTD3, repeats: int) -> tuple[float, float]:
     """(min, median) milliseconds of one ``train(gradient_steps=1)`` call, sampling included."""
-    model.train(gradient_steps=1, batch_size=N_EPISODES)  # warm-up (allocations, oneDNN primitives)
+    model.train(gradient_steps=1, batch_size=model.batch_size)  # warm-up (allocations, oneDNN primitives)
     times = []
     for _ in range(repeats):
         start = time.perf_counter()
-        model.train(gradient_steps=1, batch_size=N_EPISODES)
+        model.train(gradient_steps=1, batch_size=model.batch_size)
         times.append(time.perf_counter() - start)
     return 1e3 * min(times), 1e3 * float(np.median(times))
 
@@ -80,23 +87,33 @@ def main() -> None:
     th.set_num_threads(1)
 
     configs = [
-        ("RecurrentTD3", 128, False, False, "default: separate RNNs (actor, Q1, Q2), Q1 memory recomputed"),
-        ("RecurrentTD3", 128, False, True, "+ reuse_critic_memory"),
-        ("RecurrentTD3", 128, True, False, "+ share_critic_rnn"),
-        ("RecurrentTD3", 128, True, True, "+ share_critic_rnn + reuse_critic_memory"),
-        ("RecurrentTD3", 64, False, False, "default"),
-        ("RecurrentTD3", 64, True, True, "+ share_critic_rnn + reuse_critic_memory"),
-        ("RDPG", 128, False, False, "one critic, default"),
-        ("RDPG", 128, False, True, "one critic + reuse_critic_memory"),
+        ("RecurrentTD3", 128, False, False, {}, "default (the paper's rtd3.yml): separate RNNs (actor, Q1, Q2)"),
+        ("RecurrentTD3", 128, False, True, {}, "+ reuse_critic_memory"),
+        ("RecurrentTD3", 128, True, False, {}, "+ share_critic_rnn"),
+        ("RecurrentTD3", 128, False, False, BF16, "+ bf16"),
+        ("RecurrentTD3", 128, False, False, WINDOWS, "+ windows 48 + 16"),
+        ("RecurrentTD3", 128, False, True, BF16, "+ bf16 + reuse_critic_memory (paper architecture)"),
+        ("RecurrentTD3", 128, False, True, {**BF16, **WINDOWS}, "+ bf16 + reuse + windows (paper architecture)"),
+        ("RecurrentTD3", 128, True, True, {}, "+ share_critic_rnn + reuse_critic_memory"),
+        ("RecurrentTD3", 128, True, True, {**BF16, **WINDOWS}, "+ share + reuse + bf16 + windows"),
+        ("RecurrentTD3", 64, False, False, {}, "default"),
+        ("RecurrentTD3", 64, True, True, {}, "+ share_critic_rnn + reuse_critic_memory"),
+        ("RecurrentTD3", 64, True, True, BF16, "+ share + reuse + bf16"),
+        ("RecurrentTD3", 64, True, True, {**BF16, **WINDOWS}, "+ share + reuse + bf16 + windows (rtd3_recipe.yml)"),
+        ("RDPG", 128, False, False, {}, "one critic, default"),
+        ("RDPG", 128, False, True, {**BF16, **WINDOWS}, "one critic + reuse + bf16 + windows"),
     ]
     load_before = os.getloadavg()[0]
     rows, best_128 = [], float("inf")
-    for name, hidden, share, reuse, label in configs:
+    best_64 = float("inf")
+    for name, hidden, share, reuse, kwargs, label in configs:
         algo = RDPG if name == "RDPG" else RecurrentTD3
-        best, median = time_update(build(algo, hidden, share, reuse), args.repeats)
+        best, median = time_update(build(algo, hidden, share, reuse, **kwargs), args.repeats)
         rows.append(f"| {name} | {hidden} | {label} | {best:.0f} | {median:.0f} |")
-        if name == "RecurrentTD3" and hidden == 128:
-            best_128 = min(best_128, best)
+        if name == "RecurrentTD3" and hidden == 128 and not share:
+            best_128 = min(best_128, median)
+        if name == "RecurrentTD3":
+            best_64 = min(best_64, median)
         print(rows[-1], flush=True)
     load_after = os.getloadavg()[0]
 
@@ -104,14 +121,18 @@ def main() -> None:
         [
             f"One gradient update (sample + critic step + actor step + polyak) on N = {N_EPISODES} "
             f"full-length episodes of T = {T} steps, obs 5, action 1, one torch thread, "
-            f"{args.repeats} repeats after a warm-up. Target: ≤ {TARGET_MS:.0f} ms at hidden 128.",
+            f"{args.repeats} repeats after a warm-up (windows rows: 64 windows of 48 loss steps after a 16-step "
+            f"burn-in). Targets: ≤ {TARGET_MS:.0f} ms with the paper's architecture (hidden 128, separate "
+            f"critic RNNs); ≤ {FAST_TARGET_MS:.0f} ms for the fastest recommended configuration.",
             "",
             "| algorithm | hidden | configuration | min ms | median ms |",
             "|---|---|---|---|---|",
             *rows,
             "",
-            f"Best RecurrentTD3 hidden-128 figure: {best_128:.0f} ms — target ≤ {TARGET_MS:.0f} ms "
-            f"{'met' if best_128 <= TARGET_MS else 'NOT met'}.",
+            f"Paper architecture (hidden 128, separate critic RNNs), best median: {best_128:.0f} ms — target "
+            f"≤ {TARGET_MS:.0f} ms {'met' if best_128 <= TARGET_MS else 'NOT met'}. Fastest configuration, "
+            f"best median: {best_64:.0f} ms — target ≤ {FAST_TARGET_MS:.0f} ms "
+            f"{'met' if best_64 <= FAST_TARGET_MS else 'NOT met'}.",
             "",
             f"1-minute load average before / after: {load_before:.2f} / {load_after:.2f} on "
             f"{os.cpu_count()} cores (values above 1 mean other processes shared the CPU and the "

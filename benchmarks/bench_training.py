@@ -1,13 +1,17 @@
-"""How long a paper-scale curriculum stage (10K episodes) takes, and where the time goes.
+"""How long a paper-scale curriculum stage (10K episodes) takes, and where the time goes, per speed lever.
 
-Runs one short stage with the shipped config (the paper's network sizes and batch) through the same
+Runs one short stage per variant (a shipped config plus overrides, see ``VARIANTS``) through the same
 code as ``sb3_plume train``: ``--warmup`` random-action episodes (no updates), then ``--episodes``
 training episodes, timing the simulation (env steps and resets, which include the plume spin-up and
 the zigzag pre-search), acting (``_sample_action``: the policy forward pass and noise) and the
 gradient updates (``train``). A 10K-episode stage is extrapolated as 1K warm-up + 9K training
 episodes, the curriculum as four stages. Results go to ``results/benchmarks.md``.
 
-    python benchmarks/bench_training.py --algo rtd3 td3
+    python benchmarks/bench_training.py                       # every variant of VARIANTS
+    python benchmarks/bench_training.py --variants rtd3 td3   # some of them
+
+Updates per episode differ between variants (``gradient_steps_per_episode``), so the table also gives
+the time per gradient update.
 """
 
 from __future__ import annotations
@@ -21,12 +25,37 @@ from collections import defaultdict
 from pathlib import Path
 
 import torch
+import yaml
 from stable_baselines3.common.callbacks import BaseCallback
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 from benchmarks.report import write_section  # noqa: E402
 from sb3_plume.experiments.curriculum import run_training  # noqa: E402
-from sb3_plume.experiments.settings import PAPER_EPISODES_PER_STAGE, STAGE_ZETAS, TrainSettings  # noqa: E402
+from sb3_plume.experiments.settings import (  # noqa: E402
+    CONFIG_DIR,
+    PAPER_EPISODES_PER_STAGE,
+    STAGE_ZETAS,
+    TrainSettings,
+    load_hyperparams,
+)
+
+PAPER = "rtd3.yml"
+#: name -> (algorithm, shipped config, hyperparameter overrides): each lever alone on the paper config, then combined.
+VARIANTS: dict[str, tuple[str, str, dict]] = {
+    "rtd3": ("rtd3", PAPER, {}),
+    "rtd3 + reuse_critic_memory": ("rtd3", PAPER, {"reuse_critic_memory": True}),
+    "rtd3 + bf16": ("rtd3", PAPER, {"autocast_dtype": "bfloat16"}),
+    "rtd3 + n_envs 8": ("rtd3", PAPER, {"n_envs": 8, "train_freq": [16, "step"], "gradient_steps_per_episode": 1.0}),
+    "rtd3 + n_envs 16": ("rtd3", PAPER, {"n_envs": 16, "train_freq": [8, "step"], "gradient_steps_per_episode": 1.0}),
+    "rtd3 + windows 48+16": ("rtd3", PAPER, {"sequence_length": 48, "burn_in": 16, "batch_size": 64}),
+    "rtd3 paper-exact speed-up (bf16, reuse, n_envs 8)": (
+        "rtd3", PAPER, {"autocast_dtype": "bfloat16", "reuse_critic_memory": True, "n_envs": 8,
+                        "train_freq": [16, "step"], "gradient_steps_per_episode": 1.0}),
+    "rtd3_recipe (64 units, shared critic RNN, windows, bf16, n_envs 8, 4 updates/ep)": ("rtd3", "rtd3_recipe.yml", {}),
+    "rtd3_recipe, fp32": ("rtd3", "rtd3_recipe.yml", {"autocast_dtype": None}),
+    "rdpg": ("rdpg", "rdpg.yml", {}),
+    "td3": ("td3", "td3.yml", {}),
+}
 
 
 class Timer(BaseCallback):
@@ -61,9 +90,14 @@ class Timer(BaseCallback):
     def _on_training_start(self) -> None:
         self._wrap(self.model, "train", "updates")
         self._wrap(self.model, "_sample_action", "acting")
-        for env in self.training_env.envs:
-            self._wrap(env, "step", "simulation")
-            self._wrap(env, "reset", "simulation")
+        envs = getattr(self.training_env, "envs", None)
+        if envs is None:  # the batched PlumeTrackingVecEnv under a VecMonitor
+            self._wrap(self.training_env.venv, "step_wait", "simulation")
+            self._wrap(self.training_env.venv, "reset", "simulation")
+        else:
+            for env in envs:
+                self._wrap(env, "step", "simulation")
+                self._wrap(env, "reset", "simulation")
         self._phase, self._phase_started = self.phase, time.perf_counter()
 
     def _close_phase(self) -> None:
@@ -71,7 +105,7 @@ class Timer(BaseCallback):
         self._phase, self._phase_started = self.phase, time.perf_counter()
 
     def _on_step(self) -> bool:
-        self.steps[self.phase] += 1
+        self.steps[self.phase] += len(self.locals["dones"])  # robot steps: one per env
         for done in self.locals["dones"]:
             if done:
                 self.episodes[self.phase] += 1
@@ -87,19 +121,32 @@ class Timer(BaseCallback):
             delattr(owner, name)
 
 
-def bench(algo: str, warmup: int, episodes: int, seed: int) -> tuple[dict, Timer]:
+def bench(algo: str, config: str, overrides: dict, warmup: int, episodes: int, seed: int) -> tuple[dict, Timer, int]:
+    """(stage summary, timer, gradient updates) of one short stage of ``config`` with ``overrides``."""
     timer = Timer(warmup)
+    hyperparams = {**load_hyperparams(CONFIG_DIR / config, algo), **overrides}
     with tempfile.TemporaryDirectory() as out:
-        settings = TrainSettings(algo=algo, stage="1", episodes=warmup + episodes,
+        path = Path(out) / "config.yml"
+        path.write_text(yaml.safe_dump({"sb3_plume/PlumeTracking-v0": hyperparams}))
+        settings = TrainSettings(algo=algo, stage="1", config=path, episodes=warmup + episodes,
                                  warmup_fraction=warmup / (warmup + episodes), output=Path(out), seed=seed,
                                  checkpoint_every=0, eval_every=0, eval_episodes=0, progress=False)
-        summary = run_training(settings, [timer])[0]
-    return summary, timer
+        n_updates = []
+
+        class CountUpdates(BaseCallback):
+            def _on_step(self) -> bool:
+                return True
+
+            def _on_training_end(self) -> None:
+                n_updates.append(int(getattr(self.model, "_n_updates", 0)))
+
+        summary = run_training(settings, [timer, CountUpdates()])[0]
+    return summary, timer, n_updates[0]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--algo", nargs="+", default=["rtd3", "td3"])
+    parser.add_argument("--variants", nargs="+", default=list(VARIANTS), help="names of VARIANTS")
     parser.add_argument("--warmup", type=int, default=40, help="random-action episodes timed")
     parser.add_argument("--episodes", type=int, default=40, help="training episodes timed")
     parser.add_argument("--seed", type=int, default=0)
@@ -108,8 +155,9 @@ def main() -> None:
     torch.set_num_threads(1)
 
     rows, notes = [], [f"load average before: {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores"]
-    for algo in args.algo:
-        summary, timer = bench(algo, args.warmup, args.episodes, args.seed)
+    for name in args.variants:
+        algo, config, overrides = VARIANTS[name]
+        summary, timer, n_updates = bench(algo, config, overrides, args.warmup, args.episodes, args.seed)
         per_ep = {}
         for phase in ("warmup", "training"):
             n = max(timer.episodes[phase], 1)
@@ -123,31 +171,36 @@ def main() -> None:
         stage_s = n_warm * w["total"] + (PAPER_EPISODES_PER_STAGE - n_warm) * t["total"]
         shares = {k: (n_warm * w[k] + (PAPER_EPISODES_PER_STAGE - n_warm) * t[k]) / stage_s
                   for k in ("simulation", "acting", "updates", "other")}
-        rows.append(f"| {algo} | {w['total'] * 1e3:.0f} | {t['simulation'] * 1e3:.0f} | {t['acting'] * 1e3:.0f} | "
+        per_update = timer.seconds["training"]["updates"] / max(n_updates, 1)
+        rows.append(f"| {name} | {n_updates / max(timer.episodes['training'], 1):.1f} | {per_update * 1e3:.0f} | "
+                    f"{w['total'] * 1e3:.0f} | {t['simulation'] * 1e3:.0f} | {t['acting'] * 1e3:.0f} | "
                     f"{t['updates'] * 1e3:.0f} | {t['other'] * 1e3:.0f} | {t['total'] * 1e3:.0f} | {t['steps']:.0f} | "
                     f"{stage_s / 3600:.2f} h | {len(STAGE_ZETAS) * stage_s / 3600:.2f} h | "
                     + " / ".join(f"{100 * shares[k]:.0f}" for k in ("simulation", "acting", "updates", "other"))
                     + " |")
-        notes.append(f"{algo}: {summary['timesteps']} steps in {summary['wall_seconds']:.1f} s wall")
+        notes.append(f"{name}: {summary['timesteps']} steps in {summary['wall_seconds']:.1f} s wall")
         print(rows[-1], flush=True)
 
     notes.append(f"load average after: {os.getloadavg()[0]:.1f}")
     body = (
-        f"One stage of `sb3_plume train` with the shipped `zoo_configs/<algo>.yml` (paper sizes: 128 units, "
-        f"batch 32 episodes for rtd3), one torch thread, timed over {args.warmup} warm-up (random actions, no "
+        f"One stage of `sb3_plume train` per variant: a shipped `zoo_configs/` file (`rtd3.yml`: the paper's "
+        f"sizes, 128 units, separate critic LSTMs, whole episodes, batch 32) plus the overrides named in "
+        f"`VARIANTS` of the script, one torch thread, timed over {args.warmup} warm-up (random actions, no "
         f"updates) and {args.episodes} training episodes at zeta=2; a 10K-episode stage is extrapolated as "
         f"1K warm-up + 9K training episodes, the curriculum as {len(STAGE_ZETAS)} stages (times per stage vary "
         f"with episode length, which shrinks as the agent learns to find the source: the estimate is for "
         f"early-training episodes). Times in ms per episode.\n\n"
-        "| algo | warm-up ep | sim | acting | updates | other | training ep | steps/ep | stage (10K) | "
-        "curriculum (40K) | sim / act / update / other % |\n"
-        "|---|---|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
+        "| variant | updates/ep | ms/update | warm-up ep | sim | acting | updates | other | training ep | steps/ep | "
+        "stage (10K) | curriculum (40K) | sim / act / update / other % |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n" + "\n".join(rows) + "\n\n"
         "`sim` = env steps and resets (the plume spin-up and zigzag pre-search happen in reset); `acting` = "
-        "`_sample_action` (policy forward pass, noise, memory update); `updates` = `train` (one gradient step "
-        "per episode); `other` = SB3's loop, replay-buffer writes, logging.\n\n" + "; ".join(notes) + "."
+        "`_sample_action` (policy forward pass, noise, memory update; one batched call for all envs); "
+        "`updates` = `train` (all gradient steps of the episode); `other` = SB3's loop, replay-buffer writes, "
+        "logging.\n\n" + "; ".join(notes) + "."
     )
     if not args.no_write:
-        write_section("training", "Training speed (one curriculum stage)", body)
+        write_section("training", "Training speed (one curriculum stage)", body,
+                      command="python benchmarks/bench_training.py " + " ".join(sys.argv[1:]))
     print(body)
 
 

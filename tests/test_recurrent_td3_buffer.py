@@ -127,3 +127,74 @@ def test_episode_longer_than_buffer_is_refused():
 def test_optimize_memory_usage_is_refused():
     with pytest.raises(ValueError, match="optimize_memory_usage"):
         EpisodicReplayBuffer(10, OBS_SPACE, ACTION_SPACE, optimize_memory_usage=True, handle_timeout_termination=False)
+
+
+def make_window_buffer(size: int, window: int, burn_in: int = 0) -> EpisodicReplayBuffer:
+    return EpisodicReplayBuffer(size, OBS_SPACE, ACTION_SPACE, device="cpu", sequence_length=window, burn_in=burn_in)
+
+
+def test_windows_stay_in_one_episode_with_burn_in_masked():
+    buffer = make_window_buffer(200, window=4, burn_in=2)
+    lengths = {1.0: 9, 2.0: 3, 3.0: 12}
+    add_episodes(buffer, [list(lengths.values())])
+    batch = buffer.sample(500)
+    obs, mask = batch.observations.numpy(), batch.mask.numpy()
+    valid = (obs[..., 0] > 0)  # episode ids start at 1, padding is 0
+    assert obs.shape[1] <= 4 + 2
+    for row in range(obs.shape[0]):
+        n = int(valid[row].sum())
+        ep, steps = obs[row, 0, 0], obs[row, :n, 1]
+        assert (obs[row, :n, 0] == ep).all() and valid[row, :n].all()  # one episode, padding at the end only
+        np.testing.assert_array_equal(steps, steps[0] + np.arange(n))  # consecutive steps in time order
+        loss = mask[row].astype(bool)
+        assert 1 <= loss.sum() <= 4 and not loss[n:].any()
+        first_loss = int(np.argmax(loss))
+        # Burn-in: at most 2 masked steps before the window, fewer only where the episode starts.
+        assert first_loss == min(2, int(steps[first_loss]))
+        assert loss[first_loss:n].all()
+        assert steps[-1] <= lengths[float(ep)] - 1
+        # A window reaching the episode's end carries its terminal flag.
+        np.testing.assert_array_equal(batch.dones.numpy()[row, :n], steps == lengths[float(ep)] - 1)
+
+
+def test_windows_train_every_transition_equally_often():
+    """Each stored step is in a sampled window's loss equally often, whatever its episode's length."""
+    buffer = make_window_buffer(400, window=5)
+    lengths = [3, 20, 7, 50]
+    add_episodes(buffer, [lengths])
+    counts = {}
+    for _ in range(40):
+        batch = buffer.sample(512)
+        obs, mask = batch.observations.numpy(), batch.mask.numpy().astype(bool)
+        for ep, step in zip(obs[..., 0][mask], obs[..., 1][mask], strict=True):
+            counts[(ep, step)] = counts.get((ep, step), 0) + 1
+    assert len(counts) == sum(lengths)
+    values = np.array(list(counts.values()), dtype=float)
+    # Uniform coverage: the spread is sampling noise only (about 1/sqrt(mean) relative).
+    assert values.std() / values.mean() < 4 / np.sqrt(values.mean())
+    assert values.min() > 0.8 * values.mean() and values.max() < 1.2 * values.mean()
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    (dict(sequence_length=0), "sequence_length=0"),
+    (dict(sequence_length=2.5), "sequence_length=2.5"),
+    (dict(sequence_length=8, burn_in=-1), "burn_in=-1"),
+    (dict(burn_in=4), "needs a sequence_length"),
+])
+def test_bad_window_settings_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        EpisodicReplayBuffer(10, OBS_SPACE, ACTION_SPACE, **kwargs)
+
+
+def test_discarded_unfinished_episode_is_never_sampled_and_rows_are_reused():
+    buffer = make_buffer(12)
+    add_episodes(buffer, [[3]])
+    for t in range(4):  # an unfinished episode, restarted elsewhere
+        buffer.add(np.array([[9, t]]), np.array([[9, t + 1]]), np.zeros((1, 1)), np.zeros(1), np.array([False]), [{}])
+    buffer.discard_unfinished_episodes()
+    add_episodes(buffer, [[5]])
+    assert buffer.n_episodes == 2
+    batch = buffer.sample(64)
+    assert 9.0 not in set(batch.observations[:, :, 0].numpy().ravel())
+    assert sorted(set(batch.mask.sum(axis=1).int().tolist())) == [3, 5]
+    assert buffer.pos == 12 % buffer.buffer_size  # the new episode was written after the discarded rows

@@ -16,7 +16,7 @@ BUDGET = 1_500  # env steps (150 episodes)
 NOISE = NormalActionNoise(np.zeros(1), 0.3 * np.ones(1))
 
 
-def train_cue_recall(seed: int) -> RecurrentTD3:
+def train_cue_recall(seed: int, **kwargs) -> RecurrentTD3:
     env = make_vec_env(CueRecallEnv, n_envs=1, seed=seed)
     model = RecurrentTD3(
         "MlpLstmPolicy",
@@ -28,6 +28,7 @@ def train_cue_recall(seed: int) -> RecurrentTD3:
         action_noise=NOISE,
         policy_kwargs=dict(features_dim=32, rnn_hidden_size=32, net_arch=[32]),
         seed=seed,
+        **kwargs,
     )
     return model.learn(BUDGET)
 

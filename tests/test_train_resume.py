@@ -40,7 +40,9 @@ def settings(algo: str, config: Path, out: Path, resume: bool = False) -> TrainS
 
 
 def episodes_log(out: Path) -> list[dict]:
-    return json.loads((out / "stage1" / "episodes.json").read_text())["episodes"]
+    """Episode records without their wall-clock times (which differ between any two runs)."""
+    episodes = json.loads((out / "stage1" / "episodes.json").read_text())["episodes"]
+    return [{k: v for k, v in e.items() if k != "wall"} for e in episodes]
 
 
 @pytest.mark.parametrize("algo", ["td3", "rtd3"])
@@ -102,3 +104,30 @@ def test_resume_after_kill(tmp_path: Path) -> None:
     summary = json.loads((out / "stage1" / "summary.json").read_text())
     assert summary["episodes"] == done + 3 and summary["resumed_at"] == [done]
     assert summary["replay_buffer_size"] >= steps
+
+
+def test_batched_envs_resume_losing_at_most_one_checkpoint_interval(tmp_path: Path) -> None:
+    """n_envs > 1: the episodes running at the checkpoint restart; finished ones are neither lost nor repeated."""
+    config = small_config("rtd3", tmp_path, n_envs=3, train_freq=[5, "step"], gradient_steps_per_episode=1.0)
+    out = tmp_path / "crashed"
+    with pytest.raises(RuntimeError, match="simulated crash"):
+        run_training(settings("rtd3", config, out), [CrashAfter(10)])
+    checkpoint = latest_checkpoint(out / "stage1")
+    state = load_checkpoint_state(checkpoint)
+    done = state["stage_episodes"]
+    assert 4 <= done < 10 and len(state["episodes_log"]) == done  # at most one interval (4) behind the crash
+    assert sum(state["first_episodes"]) == done  # the 3 running episodes are restarted, not skipped
+    resumed = run_training(settings("rtd3", config, out, resume=True))[0]
+    assert resumed["resumed_at"] == [done] and resumed["episodes"] >= 12
+    before = [{k: v for k, v in e.items() if k != "wall"} for e in state["episodes_log"]]
+    assert episodes_log(out)[:done] == before  # the checkpointed records are kept as they were
+
+
+def test_batched_envs_train_deterministically(tmp_path: Path) -> None:
+    """With per-(env, episode) reset seeds, two runs of the batched env with one seed are identical."""
+    config = small_config("rtd3", tmp_path, n_envs=3, train_freq=[5, "step"], gradient_steps_per_episode=1.0,
+                          sequence_length=8, burn_in=4, autocast_dtype="bfloat16")
+    runs = [run_training(settings("rtd3", config, tmp_path / name))[0] for name in ("a", "b")]
+    assert runs[0]["final_parameters"] == runs[1]["final_parameters"]
+    assert episodes_log(tmp_path / "a") == episodes_log(tmp_path / "b")
+    assert len({e["length"] for e in episodes_log(tmp_path / "a")}) > 1  # real, varied episodes

@@ -6,7 +6,7 @@ one compiled loop and the robot logic runs over arrays, so a step costs far less
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -23,10 +23,16 @@ class PlumeTrackingVecEnv(VecEnv):
     seed and given the same actions (each plume has its own random stream).
 
     :param n_envs: number of robots (>= 1)
+    :param episode_seed: optional ``episode_seed(env_index, episode_index) -> int``: every episode of env
+        ``i``, the first included, is then reset with ``np.random.default_rng(episode_seed(i, k))``
+        (``seed()`` is ignored), so episode ``k`` meets the same plume whatever ran before it — what
+        lets a resumed training run replay the same episodes
+    :param first_episodes: episodes each env has already run (with ``episode_seed``, when resuming)
     :param env_kwargs: keyword arguments of :class:`PlumeTrackingEnv` (``render_mode`` excepted)
     """
 
-    def __init__(self, n_envs: int = 16, **env_kwargs: Any) -> None:
+    def __init__(self, n_envs: int = 16, episode_seed: Callable[[int, int], int] | None = None,
+                 first_episodes: Sequence[int] | None = None, **env_kwargs: Any) -> None:
         if int(n_envs) != n_envs or n_envs < 1:
             raise ValueError(f"n_envs={n_envs!r} must be an integer >= 1")
         if env_kwargs.get("render_mode") is not None:
@@ -37,6 +43,11 @@ class PlumeTrackingVecEnv(VecEnv):
         self._rngs = [np.random.default_rng() for _ in range(int(n_envs))]
         self._actions = np.zeros((int(n_envs), 1), dtype=np.float32)
         self._all = np.arange(int(n_envs))
+        self.episode_seed = episode_seed
+        counts = first_episodes if first_episodes is not None else [0] * int(n_envs)
+        self.episode_counts = np.array(counts, dtype=np.int64)
+        if self.episode_counts.shape != (int(n_envs),):
+            raise ValueError(f"first_episodes has {self.episode_counts.size} entries; n_envs={n_envs}")
         self.render_mode = None
         self.metadata = template.metadata
         super().__init__(int(n_envs), template.observation_space, template.action_space)
@@ -46,7 +57,7 @@ class PlumeTrackingVecEnv(VecEnv):
         for i in range(self.num_envs):
             if self._seeds[i] is not None:
                 self._rngs[i] = np.random.default_rng(self._seeds[i])
-            self.task.reset(i, self._rngs[i], self._options[i] or None)
+            self.task.reset(i, self._episode_rng(i), self._options[i] or None)
         self._reset_seeds()
         self._reset_options()
         return self.task.observation()
@@ -65,10 +76,17 @@ class PlumeTrackingVecEnv(VecEnv):
             info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
             if dones[i]:
                 info["terminal_observation"] = obs[i].copy()
-                self.task.reset(i, self._rngs[i])
+                self.task.reset(i, self._episode_rng(i))
                 obs[i] = self.task.observation(np.array([i]))[0]
             infos.append(info)
         return obs, reward.astype(np.float32), dones, infos
+
+    def _episode_rng(self, i: int) -> np.random.Generator:
+        """The generator that resets env ``i``'s next episode (and counts the episode)."""
+        if self.episode_seed is not None:
+            self._rngs[i] = np.random.default_rng(self.episode_seed(i, int(self.episode_counts[i])))
+        self.episode_counts[i] += 1
+        return self._rngs[i]
 
     def close(self) -> None:
         pass

@@ -68,6 +68,7 @@ class CurriculumStageCallback(BaseCallback):
 
     # ------------------------------------------------------------------ SB3 hooks
     def _on_training_start(self) -> None:
+        self._started = time.perf_counter()
         self.training_env.env_method("set_zeta", self.zeta)
         self._apply_warmup()
         self._record()
@@ -90,7 +91,9 @@ class CurriculumStageCallback(BaseCallback):
             self.episodes_log.append({"success": bool(info.get("is_success", False)),
                                       "time": float(info.get("time", math.nan)),
                                       "reward": float(episode.get("r", math.nan)),
-                                      "length": int(episode.get("l", 0))})
+                                      "length": int(episode.get("l", 0)),
+                                      # Seconds since this invocation started the stage (not across a resume).
+                                      "wall": round(time.perf_counter() - self._started, 3)})
             if self.stage_episodes == self.warmup_episodes:
                 self._apply_warmup()
             if self._bar is not None:

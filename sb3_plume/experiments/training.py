@@ -47,7 +47,7 @@ class EpisodeSeeding(gym.Wrapper):
         self.base_seed, self.index, self.episode = int(seed), int(index), int(first_episode)
 
     def episode_seed(self, episode: int) -> int:
-        return int(np.random.SeedSequence([self.base_seed, self.index, episode]).generate_state(1)[0])
+        return episode_seed(self.base_seed, self.index, episode)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         obs, info = self.env.reset(seed=self.episode_seed(self.episode), options=options)
@@ -55,15 +55,31 @@ class EpisodeSeeding(gym.Wrapper):
         return obs, info
 
 
+def episode_seed(seed: int, index: int, episode: int) -> int:
+    """Reset seed of episode ``episode`` of env ``index`` in a run seeded ``seed``."""
+    return int(np.random.SeedSequence([int(seed), int(index), int(episode)]).generate_state(1)[0])
+
+
 def make_training_env(zeta: float, seed: int, env_kwargs: dict[str, Any] | None = None, n_envs: int = 1,
                       first_episodes: list[int] | None = None) -> VecEnv:
-    """``n_envs`` seeded, monitored PlumeTracking envs at turbulence ``zeta`` in a ``DummyVecEnv``.
+    """``n_envs`` seeded, monitored PlumeTracking envs at turbulence ``zeta``.
 
-    ``first_episodes[i]`` is the number of episodes env ``i`` has already run (when resuming).
+    One env runs in a ``DummyVecEnv`` (exactly resumable, see the module docstring); several run as one
+    batched :class:`~sb3_plume.envs.PlumeTrackingVecEnv` (one compiled simulator loop, one batched policy
+    forward pass per step) under a ``VecMonitor``. Either way episode ``k`` of env ``i`` is reset with
+    :func:`episode_seed` ``(seed, i, k)``. ``first_episodes[i]`` is the number of episodes env ``i`` has
+    already run (when resuming).
     """
     kwargs = dict(env_kwargs or {})
     kwargs["zeta"] = float(zeta)
     starts = first_episodes or [0] * n_envs
+    if n_envs > 1:
+        from stable_baselines3.common.vec_env import VecMonitor
+
+        from sb3_plume.envs import PlumeTrackingVecEnv
+
+        return VecMonitor(PlumeTrackingVecEnv(n_envs, episode_seed=lambda i, k: episode_seed(seed, i, k),
+                                              first_episodes=starts, **kwargs))
 
     def factory(i: int):
         return lambda: Monitor(EpisodeSeeding(gym.make(PLUME_TRACKING_ID, **kwargs), seed, i, starts[i]))
@@ -72,7 +88,10 @@ def make_training_env(zeta: float, seed: int, env_kwargs: dict[str, Any] | None 
 
 
 def env_episode_counters(env: VecEnv) -> list[int]:
-    """Episodes begun so far by each env (the counters of :class:`EpisodeSeeding`)."""
+    """Episodes begun so far by each env (the counters of :class:`EpisodeSeeding` or of the batched env)."""
+    inner = getattr(env, "venv", env)
+    if hasattr(inner, "episode_counts"):
+        return [int(c) for c in inner.episode_counts]
     return [int(w.episode) for w in _seeding_wrappers(env)]
 
 
@@ -208,5 +227,12 @@ def load_checkpoint_model(algo: str, folder: Path, env: VecEnv, device: str = "c
     """The model of a checkpoint with its replay buffer; RNG states are restored by the caller."""
     model = algorithm_class(algo).load(folder / "model.zip", env=env, device=device)
     if (folder / "replay_buffer.pkl").is_file():
-        model.load_replay_buffer(folder / "replay_buffer.pkl")
+        buffer = folder / "replay_buffer.pkl"
+        if hasattr(model, "replay_buffer") and env.num_envs > 1:
+            # The episodes that were running restart from their first step: drop their stored part.
+            model.load_replay_buffer(buffer, truncate_last_traj=False)
+            if hasattr(model.replay_buffer, "discard_unfinished_episodes"):
+                model.replay_buffer.discard_unfinished_episodes()
+        else:
+            model.load_replay_buffer(buffer)
     return model

@@ -34,6 +34,15 @@ class EpisodicReplayBuffer(ReplayBuffer):
         observation); must be ``False``
     :param handle_timeout_termination: Bootstrap through time-limit truncations
         (``info["TimeLimit.truncated"]``) instead of treating them as terminal
+    :param sequence_length: ``None`` samples whole episodes, uniformly over episodes. An integer W
+        samples training windows of at most W loss steps instead, so that every stored transition is
+        equally likely to be trained on (as a transition buffer samples): an episode of length l is
+        drawn with probability proportional to l + W - 1 and the window's first loss step uniformly
+        from -(W - 1) to l - 1, clipped to the episode. Windows are cheaper than whole padded episodes
+        and a batch of them holds more independent samples.
+    :param burn_in: With ``sequence_length``: up to this many steps before each window are replayed
+        (from the episode's zero memory when the window starts within ``burn_in`` steps of it) to warm
+        the memory up; they are masked out of the losses (R2D2's burn-in, from a zero state)
     """
 
     ep_start: np.ndarray
@@ -48,7 +57,17 @@ class EpisodicReplayBuffer(ReplayBuffer):
         n_envs: int = 1,
         optimize_memory_usage: bool = False,
         handle_timeout_termination: bool = True,
+        sequence_length: int | None = None,
+        burn_in: int = 0,
     ):
+        if sequence_length is not None and (int(sequence_length) != sequence_length or sequence_length < 1):
+            raise ValueError(f"sequence_length={sequence_length!r} must be None (whole episodes) or an integer >= 1")
+        if int(burn_in) != burn_in or burn_in < 0:
+            raise ValueError(f"burn_in={burn_in!r} must be an integer >= 0")
+        if burn_in > 0 and sequence_length is None:
+            raise ValueError(f"burn_in={burn_in!r} needs a sequence_length (whole episodes start from a zero state)")
+        self.sequence_length = None if sequence_length is None else int(sequence_length)
+        self.burn_in = int(burn_in)
         if optimize_memory_usage:
             raise ValueError("EpisodicReplayBuffer does not support optimize_memory_usage=True")
         super().__init__(
@@ -130,6 +149,16 @@ class EpisodicReplayBuffer(ReplayBuffer):
                 self.timeouts[last, env_idx] = True
             self._close_episode(int(env_idx))
 
+    def discard_unfinished_episodes(self) -> None:
+        """
+        Forget the unfinished episodes: they are never sampled, and their rows are reused as they wrap.
+
+        Call it instead of :meth:`truncate_last_trajectory` when the env restarts those very episodes
+        from their first step (a resumed training run with several envs), so they are not stored twice.
+        """
+        self._current_ep_start[:] = self.pos
+        self._running_steps[:] = 0
+
     def reset(self) -> None:
         super().reset()
         self.ep_length[:] = 0
@@ -143,32 +172,55 @@ class EpisodicReplayBuffer(ReplayBuffer):
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> EpisodicReplayBufferSamples:  # type: ignore[override]
         """
-        Sample ``batch_size`` complete episodes uniformly (with replacement, as SB3 samples transitions).
+        Sample ``batch_size`` complete episodes, or training windows of them (``sequence_length``).
 
-        :param batch_size: Number of episodes N
+        Draws use NumPy's global generator, as SB3's buffers do, so the algorithm's seed makes
+        sampling reproducible. Episodes are drawn with replacement, as SB3 samples transitions.
+
+        :param batch_size: Number of sequences N
         :param env: Associated VecNormalize, to normalize observations and rewards
-        :return: (N, L, ·) tensors padded with zeros to the longest sampled episode L, and the mask
+        :return: (N, L, ·) tensors padded with zeros to the longest sampled sequence L, and the loss mask
         """
         start_rows, env_indices = self._episode_starts()
         if start_rows.size == 0:
             raise ValueError("The replay buffer holds no complete episode yet")
-        # NumPy's global generator, as SB3's buffers use: the algorithm's seed makes sampling reproducible.
-        chosen = np.random.randint(0, start_rows.size, size=batch_size)  # noqa: NPY002
-        return self._get_episodes(start_rows[chosen], env_indices[chosen], env)
-
-    def _get_episodes(
-        self, start_rows: np.ndarray, env_indices: np.ndarray, env: VecNormalize | None = None
-    ) -> EpisodicReplayBufferSamples:
+        if self.sequence_length is None:
+            chosen = np.random.randint(0, start_rows.size, size=batch_size)  # noqa: NPY002
+            lengths = self.ep_length[start_rows[chosen], env_indices[chosen]]
+            return self._get_sequences(start_rows[chosen], env_indices[chosen], np.zeros_like(lengths),
+                                       np.zeros_like(lengths), lengths, env)
+        window = self.sequence_length
         lengths = self.ep_length[start_rows, env_indices]
+        weights = (lengths + window - 1).astype(np.float64)
+        chosen = np.random.choice(start_rows.size, size=batch_size, p=weights / weights.sum())  # noqa: NPY002
+        lengths = lengths[chosen]
+        first = np.random.randint(-(window - 1), lengths)  # noqa: NPY002
+        loss_start = np.maximum(first, 0)
+        loss_end = np.minimum(first + window, lengths)
+        replay_start = np.maximum(loss_start - self.burn_in, 0)
+        return self._get_sequences(start_rows[chosen], env_indices[chosen], replay_start, loss_start, loss_end, env)
+
+    def _get_sequences(
+        self,
+        start_rows: np.ndarray,
+        env_indices: np.ndarray,
+        replay_start: np.ndarray,
+        loss_start: np.ndarray,
+        loss_end: np.ndarray,
+        env: VecNormalize | None = None,
+    ) -> EpisodicReplayBufferSamples:
+        """Steps ``replay_start`` … ``loss_end - 1`` of the episodes at ``start_rows``, loss from ``loss_start``."""
+        lengths = loss_end - replay_start
         max_length = int(lengths.max())
         offsets = np.arange(max_length)
-        rows = (start_rows[:, None] + offsets) % self.buffer_size
+        rows = (start_rows[:, None] + replay_start[:, None] + offsets) % self.buffer_size
         cols = env_indices[:, None]
-        mask = offsets[None, :] < lengths[:, None]  # (N, L)
+        valid = offsets[None, :] < lengths[:, None]  # (N, L)
+        mask = valid & (offsets[None, :] >= (loss_start - replay_start)[:, None])
 
         def padded(array: np.ndarray) -> np.ndarray:
-            # Zero every step past the episode's end (those rows hold other episodes).
-            return np.where(mask.reshape(mask.shape + (1,) * (array.ndim - 2)), array, 0).astype(np.float32)
+            # Zero every step past the sequence's end (those rows hold other steps or episodes).
+            return np.where(valid.reshape(valid.shape + (1,) * (array.ndim - 2)), array, 0).astype(np.float32)
 
         dones = self.dones[rows, cols] * (1 - self.timeouts[rows, cols])
         data = (

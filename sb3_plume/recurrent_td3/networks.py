@@ -75,7 +75,8 @@ class MemoryEncoder(nn.Module):
             and ``[1:]`` serves the target's Q(h_{t+1}) from one RNN pass
         """
         outputs, _ = self.rnn(self.pre(history))
-        return th.cat([outputs.new_zeros(1, *outputs.shape[1:]), outputs], dim=0)
+        # fp32 out even under autocast: the heads after it, the targets and the losses stay fp32.
+        return th.cat([outputs.new_zeros(1, *outputs.shape[1:]), outputs], dim=0).float()
 
     def step(self, pair: th.Tensor, states: TorchRNNStates) -> TorchRNNStates:
         """

@@ -41,6 +41,12 @@ class RDPG(RecurrentTD3):
     :param actor_regularization: Weight of a penalty on the squared pre-tanh actions in the actor loss
         (0: none, the paper). A saturated tanh has no gradient, so an actor pushed to +-1 early stays
         there; on the plume task that is circling in place (``zoo_configs/rtd3_fast.yml`` uses 1e-3)
+    :param sequence_length: ``None``: whole episodes; W: training windows of at most W loss steps
+        (see ``RecurrentTD3``)
+    :param burn_in: Steps replayed before each window without loss (with ``sequence_length``)
+    :param reward_scale: Rewards are multiplied by this in the critic targets
+    :param gradient_steps_per_episode: If set, gradient steps per finished episode (see ``RecurrentTD3``)
+    :param autocast_dtype: ``None``, ``"bfloat16"`` or ``"float16"`` (CUDA): mixed precision for the recurrent passes
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
@@ -68,6 +74,11 @@ class RDPG(RecurrentTD3):
         max_grad_norm: float | None = 10.0,
         reuse_critic_memory: bool = False,
         actor_regularization: float = 0.0,
+        sequence_length: int | None = None,
+        burn_in: int = 0,
+        reward_scale: float = 1.0,
+        gradient_steps_per_episode: float | None = None,
+        autocast_dtype: str | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -96,6 +107,11 @@ class RDPG(RecurrentTD3):
             max_grad_norm=max_grad_norm,
             reuse_critic_memory=reuse_critic_memory,
             actor_regularization=actor_regularization,
+            sequence_length=sequence_length,
+            burn_in=burn_in,
+            reward_scale=reward_scale,
+            gradient_steps_per_episode=gradient_steps_per_episode,
+            autocast_dtype=autocast_dtype,
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,
             policy_kwargs=policy_kwargs,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import io
 import pathlib
 from typing import Any, ClassVar, TypeVar
@@ -24,6 +25,9 @@ from sb3_plume.recurrent_td3.recurrent_policy import RecurrentTD3Policy
 from sb3_plume.recurrent_td3.type_aliases import EpisodicReplayBufferSamples, TorchRNNStates
 
 SelfRecurrentTD3 = TypeVar("SelfRecurrentTD3", bound="RecurrentTD3")
+
+#: Accepted ``autocast_dtype`` values and their torch dtypes.
+AUTOCAST_DTYPES: dict[str | None, th.dtype | None] = {None: None, "bfloat16": th.bfloat16, "float16": th.float16}
 
 
 class RecurrentTD3(TD3):
@@ -67,6 +71,22 @@ class RecurrentTD3(TD3):
     :param actor_regularization: Weight of a penalty on the squared pre-tanh actions in the actor loss
         (0: none, the paper). A saturated tanh has no gradient, so an actor pushed to +-1 early stays
         there; on the plume task that is circling in place (``zoo_configs/rtd3_fast.yml`` uses 1e-3)
+    :param sequence_length: ``None``: replay whole episodes from their zero memory (the paper,
+        pomdp-baselines). An integer W: replay training windows of at most W loss steps, drawn so that
+        every stored transition is equally likely to be trained on (see ``EpisodicReplayBuffer``);
+        ``batch_size`` then counts windows
+    :param burn_in: With ``sequence_length``: steps replayed before each window, without loss, to
+        warm up the memory (from the episode's zero state where the window starts near it)
+    :param reward_scale: Rewards are multiplied by this in the critic targets (values of order 1
+        keep the critic's gradients of order 1; the plume task's +-100 events make them ~1e3)
+    :param gradient_steps_per_episode: If set, the number of gradient steps after each rollout is
+        this ratio times the episodes finished in the rollout (fractions carried over), whatever
+        ``gradient_steps`` says. With several envs and a step-based ``train_freq`` this keeps
+        Algorithm 1's "one update per collected episode" (1.0) or any other stated ratio
+    :param autocast_dtype: ``None`` (fp32), ``"bfloat16"`` (CPU or CUDA) or ``"float16"`` (CUDA, with a
+        gradient scaler): mixed precision for the recurrent passes of the update, the bulk of its
+        cost. Master weights, optimizer states, the MLP heads, targets and losses stay fp32, and
+        acting stays fp32, so a model trained with it saves, loads and predicts as any other
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
@@ -102,6 +122,11 @@ class RecurrentTD3(TD3):
         max_grad_norm: float | None = 10.0,
         reuse_critic_memory: bool = False,
         actor_regularization: float = 0.0,
+        sequence_length: int | None = None,
+        burn_in: int = 0,
+        reward_scale: float = 1.0,
+        gradient_steps_per_episode: float | None = None,
+        autocast_dtype: str | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -144,6 +169,20 @@ class RecurrentTD3(TD3):
         if not (actor_regularization >= 0.0):
             raise ValueError(f"actor_regularization={actor_regularization!r} must be >= 0")
         self.actor_regularization = actor_regularization
+        self.sequence_length = sequence_length
+        self.burn_in = burn_in
+        if not (reward_scale > 0.0):
+            raise ValueError(f"reward_scale={reward_scale!r} must be > 0")
+        self.reward_scale = float(reward_scale)
+        if gradient_steps_per_episode is not None and not (gradient_steps_per_episode > 0.0):
+            raise ValueError(f"gradient_steps_per_episode={gradient_steps_per_episode!r} must be None or > 0")
+        self.gradient_steps_per_episode = gradient_steps_per_episode
+        if autocast_dtype not in AUTOCAST_DTYPES:
+            raise ValueError(f"autocast_dtype={autocast_dtype!r} must be one of {list(AUTOCAST_DTYPES)}")
+        self.autocast_dtype = autocast_dtype
+        # Episodes counted at the last train() call and the fraction of a gradient step carried over.
+        self._episodes_at_last_train: int | None = None
+        self._gradient_step_debt = 0.0
         # Online actor memory of each training env, advanced with the executed actions.
         self._last_rnn_states: TorchRNNStates | None = None
         if _init_setup_model:
@@ -157,7 +196,15 @@ class RecurrentTD3(TD3):
                              f"not {self.policy_class.__name__}")  # fmt: skip
         if self.replay_buffer_class is None or not issubclass(self.replay_buffer_class, EpisodicReplayBuffer):
             raise ValueError(f"{type(self).__name__} needs an EpisodicReplayBuffer replay buffer class")
+        if self.sequence_length is not None or self.burn_in:
+            self.replay_buffer_kwargs = {"sequence_length": self.sequence_length, "burn_in": self.burn_in,
+                                         **self.replay_buffer_kwargs}
+        if self.autocast_dtype == "float16" and th.device(self.device).type != "cuda":
+            raise ValueError(f"autocast_dtype='float16' needs a CUDA device (device={self.device}); "
+                             "use 'bfloat16' on CPU")
         super()._setup_model()
+        # fp16 gradients underflow without loss scaling; bf16 has fp32's range and needs none.
+        self._grad_scaler = th.amp.GradScaler("cuda") if self.autocast_dtype == "float16" else None
         assert isinstance(self.train_freq, TrainFreq)
         if self.n_envs > 1 and self.train_freq.unit == TrainFrequencyUnit.EPISODE:
             raise ValueError(
@@ -245,33 +292,63 @@ class RecurrentTD3(TD3):
         """(N, L, ·) → (L, N, ·), the layout of the networks' RNNs (one cheap copy of the small inputs)."""
         return EpisodicReplayBufferSamples(*(tensor.transpose(0, 1).contiguous() for tensor in data))
 
+    def _rnn_precision(self) -> contextlib.AbstractContextManager:
+        """Autocast for the recurrent passes (``autocast_dtype``), or nothing; their outputs come back fp32."""
+        dtype = AUTOCAST_DTYPES[self.autocast_dtype]
+        if dtype is None:
+            return contextlib.nullcontext()
+        return th.autocast(device_type=th.device(self.device).type, dtype=dtype)
+
     def _critic_targets(self, data: EpisodicReplayBufferSamples) -> th.Tensor:
-        """y_t = r_t + γ (1 − d_t) min_j Q'_j(o_{t+1}, h_{t+1}, ã), ã = μ'(o_{t+1}, h_{t+1}) + clipped noise."""
+        """y_t = s r_t + γ (1 − d_t) min_j Q'_j(o_{t+1}, h_{t+1}, ã), ã = μ'(o_{t+1}, h_{t+1}) + clipped noise."""
         with th.no_grad():
             # One pass per target memory: index t + 1 of the sequence is h_{t+1} (it includes step t).
-            next_memory = self.actor_target.memory_sequence(data.observations, data.actions)[1:]
+            with self._rnn_precision():
+                next_memory = self.actor_target.memory_sequence(data.observations, data.actions)[1:]
+                critic_memories = self.critic_target.memory_sequences(data.observations, data.actions)
             next_actions = self.actor_target(data.next_observations, next_memory)
             if self.target_policy_noise > 0:
                 noise = th.randn_like(next_actions) * self.target_policy_noise
                 next_actions = next_actions + noise.clamp(-self.target_noise_clip, self.target_noise_clip)
             next_actions = next_actions.clamp(-1, 1)
-            critic_memories = self.critic_target.memory_sequences(data.observations, data.actions)
             next_q = self.critic_target(data.next_observations, next_actions, [m[1:] for m in critic_memories])
             next_q_min = th.stack(next_q).min(dim=0).values
-            return data.rewards + (1 - data.dones) * self.gamma * next_q_min
+            return self.reward_scale * data.rewards + (1 - data.dones) * self.gamma * next_q_min
 
     def _step(self, optimizer: th.optim.Optimizer, module: th.nn.Module, loss: th.Tensor) -> float:
         """One optimizer step with gradient-norm clipping; returns the gradient norm before clipping."""
         optimizer.zero_grad()
-        loss.backward()
         max_norm = float("inf") if self.max_grad_norm is None else self.max_grad_norm
-        grad_norm = th.nn.utils.clip_grad_norm_(module.parameters(), max_norm)
-        optimizer.step()
+        if self._grad_scaler is None:
+            loss.backward()
+            grad_norm = th.nn.utils.clip_grad_norm_(module.parameters(), max_norm)
+            optimizer.step()
+        else:
+            self._grad_scaler.scale(loss).backward()
+            self._grad_scaler.unscale_(optimizer)
+            grad_norm = th.nn.utils.clip_grad_norm_(module.parameters(), max_norm)
+            self._grad_scaler.step(optimizer)  # skipped when the scaled gradients overflowed
         return float(grad_norm)
+
+    def _n_gradient_steps(self, gradient_steps: int) -> int:
+        """``gradient_steps``, or ``gradient_steps_per_episode`` times the episodes finished since the last call."""
+        if self.gradient_steps_per_episode is None:
+            return gradient_steps
+        if self._episodes_at_last_train is None or self._episodes_at_last_train > self._episode_num:
+            # First call (or counters reset): the episodes before it were collected without updates.
+            self._episodes_at_last_train = self._episode_num - 1 if self._episode_num > 0 else 0
+        self._gradient_step_debt += self.gradient_steps_per_episode * (self._episode_num - self._episodes_at_last_train)
+        self._episodes_at_last_train = self._episode_num
+        n_steps = int(self._gradient_step_debt)
+        self._gradient_step_debt -= n_steps
+        return n_steps
 
     def train(self, gradient_steps: int, batch_size: int = 32) -> None:
         if self.replay_buffer.n_episodes == 0:
             # Several envs with step-based train_freq: no episode may have finished yet.
+            return
+        gradient_steps = self._n_gradient_steps(gradient_steps)
+        if gradient_steps == 0:
             return
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
@@ -280,12 +357,13 @@ class RecurrentTD3(TD3):
         for _ in range(gradient_steps):
             self._n_updates += 1
             data = self._time_major(self.replay_buffer.sample(batch_size, env=self._vec_normalize_env))
-            # Losses are averaged over real steps only; padding contributes nothing.
+            # Losses are averaged over loss steps only; padding and burn-in contribute nothing.
             n_real_steps = data.mask.sum()
             target_q = self._critic_targets(data)
 
             # Q_j(o_t, h_t, a_t): index t of each memory sequence summarises steps < t.
-            memories = [m[:-1] for m in self.critic.memory_sequences(data.observations, data.actions)]
+            with self._rnn_precision():
+                memories = [m[:-1] for m in self.critic.memory_sequences(data.observations, data.actions)]
             current_q = self.critic(data.observations, data.actions, memories)
             critic_loss = sum(((q - target_q) ** 2 * data.mask).sum() for q in current_q) / n_real_steps
             assert isinstance(critic_loss, th.Tensor)
@@ -293,7 +371,8 @@ class RecurrentTD3(TD3):
             critic_norms.append(self._step(self.critic.optimizer, self.critic, critic_loss))
 
             if self._n_updates % self.policy_delay == 0:
-                actor_memory = self.actor.memory_sequence(data.observations, data.actions)[:-1]
+                with self._rnn_precision():
+                    actor_memory = self.actor.memory_sequence(data.observations, data.actions)[:-1]
                 pre_actions = self.actor.pre_activation(data.observations, actor_memory)
                 actions = th.tanh(pre_actions)
                 # The critic memory reads replayed (o, a) only, never the actor's output, so it enters
@@ -302,7 +381,7 @@ class RecurrentTD3(TD3):
                     # From the pass before this critic step: saves one RNN pass per update.
                     q1_memory = memories[0].detach()
                 else:
-                    with th.no_grad():
+                    with th.no_grad(), self._rnn_precision():
                         history = th.cat([data.observations, data.actions], dim=-1)
                         q1_memory = self.critic.memories[0].sequence(history)[:-1]
                 # Frozen critic: gradients reach the actions only, none is computed for critic weights.
@@ -320,6 +399,8 @@ class RecurrentTD3(TD3):
 
                 polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
                 polyak_update(self.actor.parameters(), self.actor_target.parameters(), self.tau)
+            if self._grad_scaler is not None:
+                self._grad_scaler.update()
 
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
         self.logger.record("train/critic_loss", np.mean(critic_losses))
@@ -369,4 +450,4 @@ class RecurrentTD3(TD3):
 
     def _excluded_save_params(self) -> list[str]:
         # The live memory belongs to the running episodes, not to the model (as in sb3-contrib).
-        return [*super()._excluded_save_params(), "_last_rnn_states"]
+        return [*super()._excluded_save_params(), "_last_rnn_states", "_grad_scaler"]

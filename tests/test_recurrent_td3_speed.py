@@ -1,0 +1,106 @@
+"""RecurrentTD3's speed levers: bf16 autocast, training windows, updates per episode, devices."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch as th
+from cue_recall import CueRecallEnv
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+from stable_baselines3.common.logger import configure
+from test_recurrent_td3 import TINY, make_model, rollout_actions
+from test_recurrent_td3_memory import stateless_return, train_cue_recall
+
+from sb3_plume.recurrent_td3 import RDPG, RecurrentTD3
+
+
+def critic_loss_and_grads(model: RecurrentTD3, data) -> tuple[float, th.Tensor]:
+    """The critic loss of one batch and its flattened gradient, computed as ``train`` does."""
+    model.critic.optimizer.zero_grad()
+    target = model._critic_targets(data)
+    with model._rnn_precision():
+        memories = [m[:-1] for m in model.critic.memory_sequences(data.observations, data.actions)]
+    current = model.critic(data.observations, data.actions, memories)
+    loss = sum(((q - target) ** 2 * data.mask).sum() for q in current) / data.mask.sum()
+    loss.backward()
+    return loss.item(), th.cat([p.grad.flatten() for p in model.critic.parameters()])
+
+
+def test_bf16_loss_and_gradients_agree_with_fp32():
+    model = make_model(policy_kwargs=dict(features_dim=32, rnn_hidden_size=32, net_arch=[32]), target_policy_noise=0.0)
+    model.learn(300)
+    data = model._time_major(model.replay_buffer.sample(16))
+    model.autocast_dtype = None
+    loss32, grad32 = critic_loss_and_grads(model, data)
+    model.autocast_dtype = "bfloat16"
+    loss16, grad16 = critic_loss_and_grads(model, data)
+    # bf16 keeps 8 mantissa bits (relative rounding 2^-9 per op): the loss agrees within 3 %, and the
+    # gradient points the same way (cosine > 0.99) with a norm within 5 %.
+    assert abs(loss16 - loss32) <= 0.03 * abs(loss32)
+    assert th.nn.functional.cosine_similarity(grad16, grad32, dim=0) > 0.99
+    assert abs(grad16.norm() - grad32.norm()) <= 0.05 * grad32.norm()
+
+
+def test_model_trained_in_bf16_saves_loads_and_predicts_in_fp32(tmp_path):
+    model = make_model(autocast_dtype="bfloat16").learn(150)
+    assert all(p.dtype == th.float32 for p in model.policy.parameters())  # fp32 master weights
+    model.save(tmp_path / "model.zip")
+    loaded = RecurrentTD3.load(tmp_path / "model.zip")
+    assert loaded.autocast_dtype == "bfloat16"
+    np.testing.assert_array_equal(rollout_actions(model), rollout_actions(loaded))
+    assert all(v.dtype == th.float32 for s in loaded.critic.optimizer.state.values() for v in s.values()
+               if isinstance(v, th.Tensor) and v.is_floating_point())
+
+
+@pytest.mark.parametrize("autocast_dtype", [None, "bfloat16"])
+def test_windows_with_burn_in_learn_the_memory_task(autocast_dtype):
+    """4-step windows whose burn-in reaches back to t = 0 carry the cue into every window's loss."""
+    model = train_cue_recall(0, sequence_length=4, burn_in=9, batch_size=64, autocast_dtype=autocast_dtype)
+    mean_return, _ = evaluate_policy(model, make_vec_env(CueRecallEnv, seed=123), n_eval_episodes=20)
+    assert mean_return > -1.0
+    assert stateless_return(model) < -8.0
+
+
+def test_gradient_steps_per_episode_sets_the_update_ratio():
+    env = make_vec_env(CueRecallEnv, n_envs=3, seed=0)  # episodes of 10 steps in 3 envs
+    model = RecurrentTD3("MlpLstmPolicy", env, policy_kwargs=TINY, batch_size=4, learning_starts=0,
+                         train_freq=(4, "step"), gradient_steps_per_episode=0.5, seed=0)
+    model.learn(300)  # 100 batched steps: 30 episodes
+    assert model._episode_num == 30
+    # Every episode after the first update adds half a step; the fraction carries over.
+    assert 14 <= model._n_updates <= 15
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    (dict(autocast_dtype="fp8"), "autocast_dtype='fp8'"),
+    (dict(autocast_dtype="float16"), "needs a CUDA device"),
+    (dict(reward_scale=0.0), "reward_scale=0.0"),
+    (dict(gradient_steps_per_episode=-1.0), "gradient_steps_per_episode=-1.0"),
+    (dict(sequence_length=0), "sequence_length=0"),
+])
+def test_bad_speed_settings_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        RecurrentTD3("MlpLstmPolicy", CueRecallEnv(), device="cpu", **kwargs)
+
+
+def test_reward_scale_scales_the_targets():
+    model = make_model(target_policy_noise=0.0)
+    model.learn(60)
+    data = model._time_major(model.replay_buffer.sample(8))
+    model.gamma = 0.0  # targets are the scaled rewards alone
+    model.reward_scale = 0.1
+    np.testing.assert_allclose(model._critic_targets(data).numpy(), 0.1 * data.rewards.numpy(), rtol=1e-6)
+
+
+@pytest.mark.skipif(not th.cuda.is_available(), reason="needs CUDA")
+@pytest.mark.parametrize("dtype", [None, "bfloat16", "float16"])
+def test_trains_on_cuda(dtype):
+    model = RDPG("MlpLstmPolicy", CueRecallEnv(), policy_kwargs=TINY, batch_size=4, learning_starts=20,
+                 device="cuda", autocast_dtype=dtype, seed=0)
+    model.set_logger(configure(None, [""]))
+    model.learn(100)
+    assert model._n_updates > 0
+    assert next(model.policy.parameters()).device.type == "cuda"
+    action, _ = model.predict(np.zeros((1, 2), np.float32))
+    assert np.isfinite(action).all()

@@ -18,7 +18,9 @@ def command_of(settings: dict) -> str:
     parts = ["sb3_plume train", f"--algo {settings['algo']}", f"--stage {settings['stage']}"]
     if settings.get("config"):
         parts.append(f"--config {settings['config']}")
-    parts += [f"--episodes {settings['episodes']}", f"--output {settings['output']}", f"--seed {settings['seed']}",
+    episodes = settings["episodes"]
+    episodes = ",".join(map(str, episodes)) if isinstance(episodes, list | tuple) else episodes
+    parts += [f"--episodes {episodes}", f"--output {settings['output']}", f"--seed {settings['seed']}",
               f"--checkpoint-every {settings['checkpoint_every']}", f"--eval-every {settings['eval_every']}",
               f"--eval-episodes {settings['eval_episodes']}"]
     return " ".join(parts)

@@ -26,7 +26,7 @@ def test_evaluate_writes_json(tmp_path):
 
 @pytest.mark.parametrize("args", [
     ["--method", "teleport"],
-    ["--method", "rtd3"],
+    ["--method", "ppo_lstm"],  # no shipped agent: names --model
     ["--method", "td3", "--model", "does/not/exist.zip"],
     ["--method", "moth", "--zeta", "-1"],
     ["--method", "moth", "--start", "150", "0"],
@@ -38,6 +38,15 @@ def test_bad_input_one_line_no_traceback(args):
     assert proc.returncode != 0
     assert "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+
+
+def test_evaluate_without_model_uses_the_shipped_agent(tmp_path):
+    out = tmp_path / "rtd3.json"
+    proc = run_cli("evaluate", "--method", "rtd3", "--episodes", "1", "--max-steps", "30", "--workers", "1",
+                   "--no-progress", "--json", str(out))
+    assert proc.returncode == 0, proc.stderr
+    assert "using the shipped agent pretrained:" in proc.stderr
+    assert json.loads(out.read_text())["episodes"] == 1
 
 
 def test_plot_trajectories(tmp_path):

@@ -225,3 +225,31 @@ def test_docstring_example_runs():
 
     failures, tried = doctest.testmod(plume_tracking, raise_on_error=False)
     assert tried > 0 and failures == 0
+
+
+def test_random_source_moves_the_source_each_reset_reproducibly():
+    env = gym.make("sb3_plume/PlumeTracking-v0", random_source=True, zigzag_presearch=False)
+    sources = []
+    for seed in range(20):
+        _, info = env.reset(seed=seed)
+        sources.append(info["source"])
+        assert 5.0 <= info["source"][0] <= 95.0 and -45.0 <= info["source"][1] <= 45.0
+        assert info["distance_to_source"] >= 10.0  # the start rule still holds around the drawn source
+    assert len({tuple(np.round(s, 6)) for s in sources}) == 20
+    _, again = env.reset(seed=3)
+    np.testing.assert_array_equal(again["source"], sources[3])
+    _, fixed = env.reset(seed=4, options={"source": (30.0, 10.0)})  # an explicit source still wins
+    np.testing.assert_array_equal(fixed["source"], [30.0, 10.0])
+
+
+def test_the_env_does_not_import_torch_or_sb3():
+    """``import sb3_plume`` and ``gym.make`` stay light; the learning side loads on first use."""
+    import subprocess
+    import sys
+
+    code = ("import sys, gymnasium as gym, sb3_plume; env = gym.make('sb3_plume/PlumeTracking-v0'); env.reset(seed=0); "
+            "heavy = [m for m in ('torch', 'stable_baselines3') if m in sys.modules]; assert not heavy, heavy; "
+            "from sb3_plume import RecurrentTD3; assert 'torch' in sys.modules; print(RecurrentTD3.__name__)")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "RecurrentTD3"

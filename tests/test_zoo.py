@@ -7,6 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
+pytest.importorskip("rl_zoo3", reason="the rl-zoo3 entry point needs the [zoo] extra")
+
 TINY = ["-n", "150", "--seed", "0", "--eval-freq", "-1", "--num-threads", "1", "-params", "buffer_size:5000",
         "learning_starts:50"]
 

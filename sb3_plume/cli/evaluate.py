@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 from sb3_plume.experiments.evaluation import (
@@ -18,14 +19,15 @@ from sb3_plume.experiments.evaluation import (
     TABLE_START,
     EvaluationConfig,
 )
-from sb3_plume.experiments.policies import METHODS, PolicySpec
+from sb3_plume.experiments.policies import METHODS, MODEL_METHODS, PolicySpec
 
 
 def add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
     """The method and protocol options shared by ``evaluate`` and ``plot trajectories``."""
     parser.add_argument("--method", required=True, metavar="METHOD", help=f"one of: {', '.join(METHODS)}")
     parser.add_argument("--model", default=None, metavar="PATH",
-                        help="saved model (.zip) or export directory, for rtd3, td3, rdpg, ppo_lstm")
+                        help="saved model (.zip), export directory or pretrained:NAME, for rtd3, td3, rdpg, "
+                             "ppo_lstm (default: the shipped agent of the method, if one ships)")
     parser.add_argument("--zeta", type=float, default=2.0, help="turbulence (default 2)")
     parser.add_argument("--start", type=float, nargs=2, default=TABLE_START, metavar=("X", "Y"),
                         help="start position in m (default 80 -40)")
@@ -42,7 +44,14 @@ def add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
 
 def protocol_from_args(args: argparse.Namespace, **overrides) -> tuple[PolicySpec, EvaluationConfig]:
     """The method and protocol the arguments describe, validated (``ValueError`` on a bad value)."""
-    spec = PolicySpec(args.method, model_path=args.model)
+    model = args.model
+    if model is None and args.method in MODEL_METHODS:
+        from sb3_plume import pretrained
+
+        model = pretrained.default_for(args.method)
+        if model is not None:
+            print(f"--model not given: using the shipped agent {model}", file=sys.stderr)
+    spec = PolicySpec(args.method, model_path=model)
     spec.validate()
     settings = dict(
         zeta=args.zeta, mean_wind=tuple(args.mean_wind), max_seconds=args.max_steps, seed=args.seed,

@@ -25,7 +25,8 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help=f"curriculum stage ({stages}) or all")
     parser.add_argument("--config", type=Path, default=None,
                         help="rl-zoo3 style hyperparameter YAML; None: zoo_configs/<algo>.yml")
-    parser.add_argument("--episodes", type=int, default=DEFAULTS.episodes, help="episodes per stage")
+    parser.add_argument("--episodes", type=stage_episodes, default=DEFAULTS.episodes,
+                        help="episodes per stage: one number, or four comma-separated ones (stages 1-4)")
     parser.add_argument("--warmup-fraction", type=float, default=DEFAULTS.warmup_fraction,
                         help="share of each stage's episodes with uniformly random actions and no updates")
     parser.add_argument("--output", type=Path, default=None, help="run folder; None: runs/<algo>_seed<seed>")
@@ -45,6 +46,15 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--verbose", type=int, default=DEFAULTS.verbose, help="SB3 verbosity")
     parser.set_defaults(func=run)
     return parser
+
+
+def stage_episodes(text: str) -> int | tuple[int, ...]:
+    """``"10000"`` -> 10000; ``"3000,1000,1000,1000"`` -> one count per stage."""
+    try:
+        counts = tuple(int(part) for part in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number or 4 comma-separated ones") from None
+    return counts[0] if len(counts) == 1 else counts
 
 
 def settings_from_args(args: argparse.Namespace) -> TrainSettings:

@@ -15,7 +15,7 @@ import numpy as np
 
 from sb3_plume.navigators.base import wrap_angle
 from sb3_plume.navigators.zigzag import ZigzagNavigator
-from sb3_plume.simulator import PlumeConfig, PlumeSimulator
+from sb3_plume.simulator import PlumeConfig
 
 #: Rewards of the paper's eq. 4.
 REWARD_DETECTION = 1.0
@@ -46,6 +46,10 @@ class TaskConfig:
     :param sensor_time_constant: None for an instantaneous sensor, else 1/alpha (s) of the first-order
         filter dc/dt = alpha (C - c) of F02
     :param start: fixed start position (m), or None for a uniformly random start
+    :param random_source: draw the source uniformly in the area, ``source_margin`` m inside the walls, at
+        every reset without a ``source`` option (the evaluation's random-source rule); False keeps the
+        configured source (the paper)
+    :param source_margin: random sources keep this distance from the area walls (m)
     :param start_margin: random starts keep this distance from the area walls (m)
     :param min_start_distance: random starts keep this distance from the source (m)
     """
@@ -65,6 +69,8 @@ class TaskConfig:
     start: tuple[float, float] | None = None
     start_margin: float = 5.0
     min_start_distance: float = 10.0
+    random_source: bool = False
+    source_margin: float = 5.0
 
     def validate(self, plume: PlumeConfig) -> None:
         """Raise ``ValueError`` naming the first invalid setting and its accepted range."""
@@ -82,7 +88,7 @@ class TaskConfig:
             if not (math.isfinite(value) and low < value <= high):
                 raise ValueError(f"{name}={value!r} is outside the accepted range ({low}, {high}]")
         for name, value in (("wind_noise_std", self.wind_noise_std), ("start_margin", self.start_margin),
-                            ("min_start_distance", self.min_start_distance)):
+                            ("min_start_distance", self.min_start_distance), ("source_margin", self.source_margin)):
             if not (math.isfinite(value) and 0.0 <= value <= 1e3):
                 raise ValueError(f"{name}={value!r} is outside the accepted range [0, 1000]")
         if self.sensor_time_constant is not None and not (
@@ -99,6 +105,8 @@ class TaskConfig:
         half_side = 0.5 * min(plume.x_range[1] - plume.x_range[0], plume.y_range[1] - plume.y_range[0])
         if self.start_margin >= half_side:
             raise ValueError(f"start_margin={self.start_margin!r} must be below half the area side ({half_side} m)")
+        if self.source_margin >= half_side:
+            raise ValueError(f"source_margin={self.source_margin!r} must be below half the area side ({half_side} m)")
 
 
 class PlumeTask:
@@ -114,6 +122,8 @@ class PlumeTask:
         self.plume_config = plume
         self.task = task
         self.n = n
+        from sb3_plume.simulator.plume import PlumeSimulator  # numba: loaded with the first task, not on import
+
         self.sim = PlumeSimulator(plume, n_envs=n)
         self.x = np.zeros(n)
         self.y = np.zeros(n)
@@ -146,6 +156,9 @@ class PlumeTask:
         self._rngs[i] = rng
         if options.get("source") is not None:
             self.sim.configure([i], source=tuple(options["source"]))
+        elif task.random_source:
+            (x0, x1), (y0, y1), m = cfg.x_range, cfg.y_range, task.source_margin
+            self.sim.configure([i], source=tuple(rng.uniform([x0 + m, y0 + m], [x1 - m, y1 - m])))
         source = self.sim.source[i]
         start = options.get("start", task.start)
         if start is not None:

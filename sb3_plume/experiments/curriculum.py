@@ -129,9 +129,9 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
     verbose_formats = ["stdout"] if settings.verbose else []
     model.set_logger(configure(str(settings.output_dir() / "tensorboard" / f"stage{stage}"),
                                ["tensorboard", *verbose_formats]))
-    curriculum = CurriculumStageCallback(stage, zeta, settings.episodes, settings.warmup_episodes(),
-                                         state.get("stage_episodes", 0), state.get("episodes_log"),
-                                         progress=settings.progress)
+    curriculum = CurriculumStageCallback(stage, zeta, settings.stage_episodes(stage),
+                                         settings.warmup_episodes(stage), state.get("stage_episodes", 0),
+                                         state.get("episodes_log"), progress=settings.progress)
     eval_zeta = zeta if settings.eval_zeta is None else settings.eval_zeta
     evaluation = TableEvalCallback(curriculum, settings.eval_every, settings.eval_episodes, eval_zeta,
                                    seed=settings.seed,

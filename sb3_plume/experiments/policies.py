@@ -108,7 +108,8 @@ class PolicySpec:
             raise ValueError(f"unknown method {self.method!r}; choose one of {', '.join(METHODS)}")
         if self.method in MODEL_METHODS:
             if self.model_path is None:
-                raise ValueError(f"method {self.method!r} needs --model PATH (a saved model)")
+                raise ValueError(f"method {self.method!r} needs --model PATH (a saved model); no shipped agent "
+                                 f"of it is in sb3_plume.pretrained")
             path = pretrained.resolve(self.model_path)
             if not Path(path).exists() and not Path(path + ".zip").exists():
                 raise FileNotFoundError(f"model file {self.model_path!r} does not exist")

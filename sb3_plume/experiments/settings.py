@@ -30,8 +30,9 @@ ALGORITHMS: dict[str, str] = {
 STAGE_ZETAS: tuple[float, ...] = (2.0, 3.0, 4.0, 5.0)
 #: Episodes per stage in the paper.
 PAPER_EPISODES_PER_STAGE = 10_000
-#: The shipped configs: ``zoo_configs/`` next to the package in a source checkout.
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "zoo_configs"
+#: The shipped configs: ``sb3_plume/zoo_configs`` (in a checkout a symlink to the top-level ``zoo_configs/``,
+#: in a wheel a copy of it), so they are found from any working directory.
+CONFIG_DIR = Path(__file__).resolve().parents[1] / "zoo_configs"
 
 #: rl-zoo3 keys that are not constructor arguments of the algorithm and that this command understands.
 ZOO_KEYS = frozenset({"n_timesteps", "policy", "policy_kwargs", "env_kwargs", "n_envs", "noise_type", "noise_std"})
@@ -50,8 +51,8 @@ class TrainSettings:
     """curriculum stage to train, 1-4 (zeta 2, 3, 4, 5), or "all" for the whole curriculum"""
     config: Path | None = None
     """rl-zoo3 style hyperparameter YAML; None = zoo_configs/<algo>.yml"""
-    episodes: int = PAPER_EPISODES_PER_STAGE
-    """training episodes per stage (the paper: 10K)"""
+    episodes: int | tuple[int, ...] = PAPER_EPISODES_PER_STAGE
+    """training episodes per stage (the paper: 10K), or one number per stage 1-4"""
     warmup_fraction: float = 0.1
     """share of each stage's episodes acted with uniformly random actions (the paper: 1K of 10K)"""
     output: Path | None = None
@@ -91,17 +92,27 @@ class TrainSettings:
     def config_path(self) -> Path:
         return self.config if self.config is not None else CONFIG_DIR / f"{self.algo}.yml"
 
-    def warmup_episodes(self) -> int:
-        return int(round(self.warmup_fraction * self.episodes))
+    def stage_episodes(self, stage: int) -> int:
+        """Training episodes of stage ``stage`` (1-based)."""
+        if isinstance(self.episodes, int):
+            return self.episodes
+        return int(self.episodes[stage - 1])
+
+    def warmup_episodes(self, stage: int = 1) -> int:
+        return int(round(self.warmup_fraction * self.stage_episodes(stage)))
 
     def validate(self) -> None:
         """Raise ``ValueError`` naming the first bad setting."""
         if self.algo not in ALGORITHMS:
             raise ValueError(f"unknown algorithm {self.algo!r}; accepted: {', '.join(ALGORITHMS)}")
         self.stages()
-        for name in ("episodes",):
-            if getattr(self, name) < 1:
-                raise ValueError(f"{name}={getattr(self, name)!r} must be at least 1")
+        if not isinstance(self.episodes, int):
+            if len(self.episodes) != len(STAGE_ZETAS):
+                raise ValueError(f"episodes={self.episodes!r} must be one number, or one per stage "
+                                 f"({len(STAGE_ZETAS)} numbers)")
+        counts = [self.episodes] if isinstance(self.episodes, int) else list(self.episodes)
+        if any(int(n) != n or n < 1 for n in counts):
+            raise ValueError(f"episodes={self.episodes!r} must be at least 1 (per stage)")
         for name in ("checkpoint_every", "eval_every", "eval_episodes"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0")

@@ -1,11 +1,25 @@
-"""Hand-coded plume-tracing navigators, fed by what a robot senses (the env's ``info``)."""
+"""Hand-coded plume-tracing navigators, fed by what a robot senses (the env's ``info``).
+
+The navigators are imported on first use (PEP 562): infotaxis and the Bayesian map need SciPy, which
+the env itself does not.
+"""
+
+from importlib import import_module
+from typing import Any
 
 from sb3_plume.navigators.base import Navigator, heading_to_action, wrap_angle
-from sb3_plume.navigators.bayesian import BayesianNavigator, SourceMap
-from sb3_plume.navigators.infotaxis import InfotaxisNavigator
-from sb3_plume.navigators.moth import MothNavigator
-from sb3_plume.navigators.surge_cast import SurgeCastNavigator
-from sb3_plume.navigators.zigzag import ZigzagNavigator
+
+_LAZY = {
+    "BayesianNavigator": "bayesian", "SourceMap": "bayesian", "InfotaxisNavigator": "infotaxis",
+    "MothNavigator": "moth", "SurgeCastNavigator": "surge_cast", "ZigzagNavigator": "zigzag",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(import_module(f"sb3_plume.navigators.{_LAZY[name]}"), name)
+    raise AttributeError(f"module 'sb3_plume.navigators' has no attribute {name!r}")
+
 
 __all__ = [
     "BayesianNavigator", "InfotaxisNavigator", "MothNavigator", "Navigator", "SourceMap", "SurgeCastNavigator",

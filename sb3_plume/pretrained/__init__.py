@@ -16,6 +16,8 @@ from pathlib import Path
 
 PREFIX = "pretrained:"
 _ROOT = Path(__file__).resolve().parent
+#: The shipped agent each learned method uses when no model is named (``sb3_plume evaluate --method rtd3``).
+DEFAULT_AGENTS: dict[str, str] = {"rtd3": "rtd3_plume"}
 
 
 def available() -> list[str]:
@@ -28,6 +30,12 @@ def path(name: str) -> Path:
     if name not in available():
         raise ValueError(f"no pretrained agent {name!r}; available: {', '.join(available()) or 'none'}")
     return _ROOT / name
+
+
+def default_for(method: str) -> str | None:
+    """``pretrained:NAME`` of the shipped agent of ``method``, or None when none ships."""
+    name = DEFAULT_AGENTS.get(method)
+    return None if name is None or name not in available() else PREFIX + name
 
 
 def resolve(model: str) -> str:

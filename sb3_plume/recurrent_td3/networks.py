@@ -1,4 +1,5 @@
-"""The two-branch recurrent actor and critics of Fig. 3 (Zhou et al.), built from one memory module."""
+"""The two-branch recurrent actor and critics of Fig. 3 of "Robotic Odor Source Localization via End-to-End
+Recurrent Deep Reinforcement Learning", built from one memory module."""
 
 from __future__ import annotations
 

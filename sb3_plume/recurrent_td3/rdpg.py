@@ -19,7 +19,7 @@ class RDPG(RecurrentTD3):
     an actor update after every critic update.
 
     Heess et al. 2015, "Memory-based control with recurrent neural networks",
-    https://arxiv.org/abs/1512.04455 — here with the two-branch networks of Zhou et al.,
+    https://arxiv.org/abs/1512.04455 — here with the two-branch networks of
     "Robotic Odor Source Localization via End-to-End Recurrent Deep Reinforcement Learning".
 
     :param policy: The policy model to use (``"MlpLstmPolicy"`` or a ``RecurrentTD3Policy`` subclass)

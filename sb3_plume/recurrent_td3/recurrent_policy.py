@@ -18,7 +18,7 @@ from sb3_plume.recurrent_td3.type_aliases import RNNStates, TorchRNNStates
 
 class RecurrentTD3Policy(BasePolicy):
     """
-    Policy of recurrent TD3 / RDPG: the two-branch actor and critics of Fig. 3 of Zhou et al.,
+    Policy of recurrent TD3 / RDPG: the two-branch actor and critics of Fig. 3 of
     "Robotic Odor Source Localization via End-to-End Recurrent Deep Reinforcement Learning",
     and their target copies.
 

@@ -34,7 +34,7 @@ class RecurrentTD3(TD3):
     """
     Recurrent Twin Delayed DDPG: TD3 whose actor and twin critics read the history through an LSTM.
 
-    Zhou et al., "Robotic Odor Source Localization via End-to-End Recurrent Deep Reinforcement
+    "Robotic Odor Source Localization via End-to-End Recurrent Deep Reinforcement
     Learning" (Algorithm 1, Fig. 3), on top of TD3 (Fujimoto et al. 2018,
     https://arxiv.org/abs/1802.09477) and RDPG (Heess et al. 2015, https://arxiv.org/abs/1512.04455).
     Whole episodes are replayed from a zero memory (as LSTM-TD3 and pomdp-baselines do), losses are

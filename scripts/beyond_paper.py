@@ -1,0 +1,92 @@
+"""Every shipped agent and hand-coded method on conditions the paper did not test, in one results file.
+
+    python scripts/beyond_paper.py [--episodes 50] [--methods rtd3 surge-cast infotaxis moth] \
+        [--model rtd3=pretrained:rtd3_plume] [--workers 2] [--seed 500]
+
+Conditions (``CONDITIONS``): the Table start and source at other turbulence (zeta 3, 4, 6, 7), random
+starts and sources at zeta 2, 5 and 6, other fixed starts and sources, and mean winds turned by 30 and
+-45 degrees (random starts and sources, so that the plume stays in the area). 400-s trials, trial seeds
+from ``--seed`` (not the seeds of ``sb3_plume tables``). Writes ``results/beyond_paper.md`` and ``.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import shlex
+import sys
+from pathlib import Path
+
+from sb3_plume import pretrained
+from sb3_plume.experiments.evaluation import TABLE_SOURCE, TABLE_START, EvaluationConfig, evaluate
+from sb3_plume.experiments.policies import MODEL_METHODS, PolicySpec
+
+
+def turned(degrees: float, speed: float = 1.0) -> tuple[float, float]:
+    """A mean wind of ``speed`` m/s blowing ``degrees`` counter-clockwise from +x."""
+    return (round(speed * math.cos(math.radians(degrees)), 6), round(speed * math.sin(math.radians(degrees)), 6))
+
+
+#: name -> EvaluationConfig keyword arguments (start/source None = random per trial).
+CONDITIONS: dict[str, dict] = {
+    **{f"Table positions, zeta={z:g}": dict(zeta=z, start=TABLE_START, source=TABLE_SOURCE)
+       for z in (3.0, 4.0, 6.0, 7.0)},
+    **{f"random start and source, zeta={z:g}": dict(zeta=z, start=None, source=None) for z in (2.0, 5.0, 6.0)},
+    "start (80, 40), source (20, 0), zeta=5": dict(zeta=5.0, start=(80.0, 40.0), source=(20.0, 0.0)),
+    "start (90, 0), source (40, 20), zeta=5": dict(zeta=5.0, start=(90.0, 0.0), source=(40.0, 20.0)),
+    "start (60, -30), source (10, -30), zeta=5": dict(zeta=5.0, start=(60.0, -30.0), source=(10.0, -30.0)),
+    "wind turned +30 deg, random start and source, zeta=5": dict(zeta=5.0, start=None, source=None,
+                                                                  mean_wind=turned(30.0)),
+    "wind turned -45 deg, random start and source, zeta=5": dict(zeta=5.0, start=None, source=None,
+                                                                  mean_wind=turned(-45.0)),
+}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--methods", nargs="+", default=["rtd3", "surge-cast", "infotaxis", "moth"])
+    parser.add_argument("--model", action="append", default=[], metavar="METHOD=PATH",
+                        help="model of a learned method (default: its shipped agent)")
+    parser.add_argument("--conditions", nargs="+", default=list(CONDITIONS), help="names of CONDITIONS")
+    parser.add_argument("--episodes", type=int, default=50)
+    parser.add_argument("--seed", type=int, default=500)
+    parser.add_argument("--workers", type=int, default=None)
+    parser.add_argument("--out", type=Path, default=Path("results/beyond_paper.md"))
+    args = parser.parse_args()
+
+    models = dict(item.split("=", 1) for item in args.model)
+    specs = {}
+    for method in args.methods:
+        path = models.get(method) or (pretrained.default_for(method) if method in MODEL_METHODS else None)
+        specs[method] = PolicySpec(method, model_path=path)
+        specs[method].validate()
+    rows, data = [], []
+    for condition in args.conditions:
+        settings = CONDITIONS[condition]
+        for method, spec in specs.items():
+            config = EvaluationConfig(episodes=args.episodes, seed=args.seed, workers=args.workers, progress=False,
+                                      keep_trajectories=False, **settings)
+            result = evaluate(spec, config, method=method)
+            entry = {"condition": condition, "method": method, "model": spec.model_path, **settings,
+                     "episodes": result.episodes, "successes": result.successes,
+                     "success_rate": result.success_rate, "mean_search_time": result.mean_search_time,
+                     "std_search_time": result.std_search_time}
+            data.append(entry)
+            mean = "—" if result.mean_search_time is None else \
+                f"{result.mean_search_time:.0f} ± {result.std_search_time:.0f}"
+            rows.append(f"| {condition} | {method} | {result.successes}/{result.episodes} | {mean} |")
+            print(rows[-1], flush=True)
+    command = "python scripts/beyond_paper.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    agents = ", ".join(f"{m}: `{s.model_path}`" for m, s in specs.items() if s.model_path)
+    lines = ["# Beyond the paper: other turbulence, positions and wind directions", "", f"Command: `{command}`", "",
+             f"Learned agents: {agents or 'none'}. {args.episodes} trials per cell, 400 s each, trial seeds from "
+             f"{args.seed}; search time (s) = mean ± std over successful trials, zigzag pre-search included.", "",
+             "| condition | method | success | search time (s) |", "|---|---|---|---|", *rows, ""]
+    args.out.write_text("\n".join(lines))
+    args.out.with_suffix(".json").write_text(json.dumps({"command": command, "cells": data}, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

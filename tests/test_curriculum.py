@@ -16,7 +16,9 @@ from sb3_plume.experiments.training import EpisodeSeeding, make_training_env
 
 def inner_zeta(vec_env, i: int = 0) -> float:
     """The zeta the simulator really uses (not what ``get_attr`` says)."""
-    return float(vec_env.envs[i].unwrapped.task.sim.configs[0].zeta)
+    if hasattr(vec_env, "envs"):
+        return float(vec_env.envs[i].unwrapped.task.sim.configs[0].zeta)
+    return float(vec_env.venv.task.sim.configs[i].zeta)  # the batched env under its VecMonitor
 
 
 def tiny_td3(env, **kwargs) -> TD3:
@@ -99,7 +101,8 @@ def test_summary_statistics() -> None:
     assert summary["success_rate"] == 0.5 and summary["mean_search_time"] == 50.0 and summary["mean_reward"] == 0.0
 
 
-@pytest.mark.parametrize("bad", [{"stage": "5"}, {"episodes": 0}, {"warmup_fraction": 1.5}, {"algo": "sac"}])
+@pytest.mark.parametrize("bad", [{"stage": "5"}, {"episodes": 0}, {"episodes": (10, 10)}, {"episodes": (5, 5, 0, 5)},
+                                 {"warmup_fraction": 1.5}, {"algo": "sac"}])
 def test_bad_settings_are_rejected(bad: dict) -> None:
     from sb3_plume.experiments.settings import TrainSettings
 
@@ -109,3 +112,27 @@ def test_bad_settings_are_rejected(bad: dict) -> None:
 
 def test_training_env_is_a_dummy_vec_env() -> None:
     assert isinstance(make_training_env(2.0, 0), DummyVecEnv)
+
+
+def test_several_training_envs_are_one_batched_env_seeded_per_episode() -> None:
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from sb3_plume.envs import PlumeTrackingVecEnv
+
+    env = make_training_env(2.0, 7, n_envs=3)
+    assert isinstance(env, VecMonitor) and isinstance(env.venv, PlumeTrackingVecEnv)
+    first = env.reset()
+    again = make_training_env(2.0, 7, n_envs=3).reset()
+    np.testing.assert_array_equal(first, again)  # episode k of env i depends on (seed, i, k) only
+    resumed = make_training_env(2.0, 7, n_envs=3, first_episodes=[4, 0, 2])
+    resumed.reset()
+    assert list(resumed.venv.episode_counts) == [5, 1, 3]
+
+
+def test_episode_counts_per_stage() -> None:
+    from sb3_plume.experiments.settings import TrainSettings
+
+    settings = TrainSettings(episodes=(300, 100, 100, 200), warmup_fraction=0.1)
+    settings.validate()
+    assert [settings.stage_episodes(k) for k in (1, 2, 3, 4)] == [300, 100, 100, 200]
+    assert settings.warmup_episodes(1) == 30 and settings.warmup_episodes(4) == 20

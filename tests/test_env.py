@@ -253,3 +253,12 @@ def test_the_env_does_not_import_torch_or_sb3():
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "RecurrentTD3"
+
+
+def test_detection_reward_is_configurable_and_validated():
+    env = PlumeTrackingEnv(detection_reward=0.25)
+    env.reset(seed=0)  # the pre-search ends at the first detection, so detections follow soon
+    rewards = {round(float(env.step(np.array([0.0]))[1]), 6) for _ in range(30)}
+    assert 0.25 in rewards and 1.0 not in rewards
+    with pytest.raises(ValueError, match="detection_reward=-1"):
+        PlumeTrackingEnv(detection_reward=-1.0)

@@ -1,6 +1,7 @@
 """``sb3_plume plot``: figures from the command line.
 
     sb3_plume plot trajectories --method moth --zeta 5 --seed 0 --out traj.png
+    sb3_plume plot curves --run "RecurrentTD3=runs/rtd3_seed0,runs/rtd3_seed1" --run TD3=runs/td3 --out fig5.png
 """
 
 from __future__ import annotations
@@ -19,6 +20,28 @@ def add_parser(subparsers) -> None:
     traj.add_argument("--episodes", type=int, default=1, help="trials, one panel each (default 1)")
     traj.add_argument("--out", type=Path, required=True, metavar="FILE.png", help="output PNG")
     traj.set_defaults(func=run_trajectories)
+    curves = kinds.add_parser("curves", help="training success over the curriculum (paper Fig. 5)")
+    curves.add_argument("--run", action="append", required=True, metavar="LABEL=DIR[,DIR...]",
+                        help="a label and its run folders (seeds), repeatable")
+    curves.add_argument("--window", type=int, default=100, help="rolling window in episodes (default 100)")
+    curves.add_argument("--out", type=Path, required=True, metavar="FILE.png", help="output PNG")
+    curves.set_defaults(func=run_curves)
+
+
+def run_curves(args: argparse.Namespace) -> int:
+    from sb3_plume.experiments.plotting import plot_training_curves
+
+    groups = {}
+    for item in args.run:
+        label, sep, folders = item.partition("=")
+        if not sep or not folders:
+            raise ValueError(f"--run {item!r} must be LABEL=DIR[,DIR...]")
+        groups[label] = folders.split(",")
+    if args.window < 1:
+        raise ValueError(f"--window={args.window} must be at least 1")
+    plot_training_curves(groups, args.out, args.window)
+    print(f"wrote {args.out}")
+    return 0
 
 
 def run_trajectories(args: argparse.Namespace) -> int:

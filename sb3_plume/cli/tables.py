@@ -18,6 +18,8 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                             help=f"saved {method} model (.zip, export folder or pretrained:NAME)")
     parser.add_argument("--methods", nargs="+", default=["moth", "bayesian", "td3", "rdpg", "rtd3"],
                         help="methods to include (default: the paper's five)")
+    parser.add_argument("--extra", action="append", default=[], metavar="LABEL=METHOD:PATH[,PATH...]",
+                        help="an extra row: a method with one model, or several (seeds: mean ± std over them)")
     parser.add_argument("--zetas", nargs="+", type=float, default=[2.0, 5.0], help="turbulence values")
     parser.add_argument("--episodes", type=int, default=100, help="trials per method and zeta (paper: 100)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the trials")
@@ -28,15 +30,34 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from sb3_plume import pretrained
     from sb3_plume.experiments.policies import MODEL_METHODS, PolicySpec
-    from sb3_plume.experiments.tables import regenerate_tables, tables_markdown, write_tables
+    from sb3_plume.experiments.tables import (
+        ExtraRow,
+        evaluate_extra_rows,
+        regenerate_tables,
+        tables_markdown,
+        write_tables,
+    )
 
     models = {m: getattr(args, m) for m in ("rtd3", "td3", "rdpg") if getattr(args, m)}
+    for method in ("rtd3", "td3", "rdpg"):  # learned methods without --PATH use their shipped agent, if any
+        if method in args.methods and method not in models and pretrained.default_for(method):
+            models[method] = pretrained.default_for(method)
+    extras = [ExtraRow.parse(text) for text in args.extra]
+    for row in extras:
+        for path in row.models:
+            PolicySpec(row.method, model_path=path).validate()
     # Fail before hours of trials: the same checks evaluate() makes (method known, model file present).
     for method in args.methods:
         if method not in MODEL_METHODS or method in models:
             PolicySpec(method, model_path=models.get(method)).validate()
     runs = regenerate_tables(models, tuple(args.methods), tuple(args.zetas), args.episodes, args.seed, args.workers)
+    if extras:
+        extra_runs = evaluate_extra_rows(extras, tuple(args.zetas), args.episodes, args.seed, args.workers)
+        # Each zeta's extra rows follow that zeta's method rows.
+        runs = [r for z in args.zetas for r in [*(r for r in runs if r.zeta == z),
+                                                 *(r for r in extra_runs if r.zeta == z)]]
     command = "sb3_plume " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     write_tables(runs, Path(args.out), Path(args.json) if args.json else None, command)
     print(tables_markdown(runs, command))

@@ -46,6 +46,10 @@ class TaskConfig:
     :param sensor_time_constant: None for an instantaneous sensor, else 1/alpha (s) of the first-order
         filter dc/dt = alpha (C - c) of F02
     :param start: fixed start position (m), or None for a uniformly random start
+    :param detection_reward: reward of a step with a detection (the paper's eq. 4: +1). With discount
+        gamma, staying in the plume is worth about detection_reward / (1 - gamma) and reaching the
+        source k steps away 100 gamma^k, so a large detection reward makes circling in the plume beat
+        homing in; evaluation counts successes and search times, never this reward
     :param random_source: draw the source uniformly in the area, ``source_margin`` m inside the walls, at
         every reset without a ``source`` option (the evaluation's random-source rule); False keeps the
         configured source (the paper)
@@ -69,6 +73,7 @@ class TaskConfig:
     start: tuple[float, float] | None = None
     start_margin: float = 5.0
     min_start_distance: float = 10.0
+    detection_reward: float = REWARD_DETECTION
     random_source: bool = False
     source_margin: float = 5.0
 
@@ -88,7 +93,8 @@ class TaskConfig:
             if not (math.isfinite(value) and low < value <= high):
                 raise ValueError(f"{name}={value!r} is outside the accepted range ({low}, {high}]")
         for name, value in (("wind_noise_std", self.wind_noise_std), ("start_margin", self.start_margin),
-                            ("min_start_distance", self.min_start_distance), ("source_margin", self.source_margin)):
+                            ("min_start_distance", self.min_start_distance), ("source_margin", self.source_margin),
+                            ("detection_reward", self.detection_reward)):
             if not (math.isfinite(value) and 0.0 <= value <= 1e3):
                 raise ValueError(f"{name}={value!r} is outside the accepted range [0, 1000]")
         if self.sensor_time_constant is not None and not (
@@ -219,7 +225,7 @@ class PlumeTask:
         found = self._at_source(ids)
         outside = ~self._inside(ids)
         timeout = (self.time[ids] >= self.task.max_episode_seconds - 1e-9) & ~found & ~outside
-        reward = np.where(self.detected[ids], REWARD_DETECTION, 0.0)
+        reward = np.where(self.detected[ids], self.task.detection_reward, 0.0)
         reward = np.where(found, REWARD_FOUND, reward)
         reward = np.where(outside | timeout, REWARD_FAILURE, reward)
         if self.task.timeout_is_terminal:

@@ -54,3 +54,56 @@ def plot_trajectories(spec: PolicySpec, config: EvaluationConfig, out: str | Pat
     fig.savefig(out, dpi=110)
     plt.close(fig)
     return records
+
+
+def load_curve(run: str | Path, window: int = 100) -> tuple[np.ndarray, np.ndarray, list[int]]:
+    """(episode index, rolling ``window``-episode training success, stage boundaries) of a run folder.
+
+    Reads ``stageK/episodes.json`` of every finished stage in order; episodes are counted over the stages.
+    """
+    import json
+
+    run = Path(run)
+    successes: list[float] = []
+    boundaries: list[int] = []
+    for k in range(1, 5):
+        path = run / f"stage{k}" / "episodes.json"
+        if not path.is_file():
+            break
+        successes += [float(e["success"]) for e in json.loads(path.read_text())["episodes"]]
+        boundaries.append(len(successes))
+    if not successes:
+        raise FileNotFoundError(f"{str(run)!r} holds no finished stage (stageK/episodes.json)")
+    values = np.asarray(successes)
+    kernel = np.ones(min(window, values.size)) / min(window, values.size)
+    rolling = np.convolve(values, kernel, mode="valid")
+    return np.arange(values.size - rolling.size + 1, values.size + 1), rolling, boundaries
+
+
+def plot_training_curves(groups: dict[str, list[str | Path]], out: str | Path, window: int = 100) -> None:
+    """Training success over the curriculum like the paper's Fig. 5: one colour per label, one line per run.
+
+    :param groups: label -> run folders (several seeds of one method share a label and colour)
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(8, 4))
+    boundaries: list[int] = []
+    for colour, (label, runs) in zip(plt.rcParams["axes.prop_cycle"].by_key()["color"], groups.items(), strict=False):
+        for k, run in enumerate(runs):
+            x, y, bounds = load_curve(run, window)
+            ax.plot(x, 100 * y, color=colour, lw=1.2, alpha=0.85, label=label if k == 0 else None)
+            boundaries = bounds if len(bounds) > len(boundaries) else boundaries
+    for b in boundaries[:-1]:
+        ax.axvline(b, color="0.7", lw=0.8, ls=":")
+    ax.set_xlabel("training episode (all stages)")
+    ax.set_ylabel(f"training success, last {window} episodes (%)")
+    ax.set_ylim(0, 100)
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower right")
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)

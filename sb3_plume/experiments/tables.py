@@ -30,12 +30,52 @@ METHOD_NAMES = {"moth": "Moth-inspired", "bayesian": "Bayesian inference", "td3"
 
 @dataclass
 class TableRun:
-    """One cell of the tables: a method at one zeta, or why it was skipped."""
+    """One cell of the tables: a method at one zeta, or why it was skipped.
+
+    ``label`` names an extra row (e.g. "Recurrent TD3 (paper settings)"); ``seed_results`` holds one
+    result per trained seed when the row aggregates several models of one method.
+    """
 
     method: str
     zeta: float
     result: EvaluationResult | None
     skipped: str | None = None
+    label: str | None = None
+    seed_results: list[EvaluationResult] | None = None
+
+
+@dataclass
+class ExtraRow:
+    """An extra table row: ``method`` evaluated with each of ``models`` (one per seed), under ``label``."""
+
+    label: str
+    method: str
+    models: list[str]
+
+    @classmethod
+    def parse(cls, text: str) -> ExtraRow:
+        """``"LABEL=METHOD:PATH[,PATH...]"`` -> ExtraRow (``ValueError`` naming the expected form)."""
+        label, sep, rest = text.partition("=")
+        method, sep2, paths = rest.partition(":")
+        if not (sep and sep2 and label and method and paths):
+            raise ValueError(f"--extra {text!r} must be LABEL=METHOD:PATH[,PATH...]")
+        return cls(label, method, paths.split(","))
+
+
+def evaluate_extra_rows(rows: list[ExtraRow], zetas: tuple[float, ...], episodes: int, seed: int,
+                        workers: int | None, progress: bool = True) -> list[TableRun]:
+    """One TableRun per row and zeta, each with the results of every model of the row."""
+    runs = []
+    for zeta in zetas:
+        for row in rows:
+            results = []
+            for path in row.models:
+                config = EvaluationConfig(episodes=episodes, zeta=zeta, seed=seed, workers=workers, progress=progress,
+                                          keep_trajectories=False)
+                results.append(evaluate(PolicySpec(row.method, model_path=path), config, method=row.method))
+            runs.append(TableRun(row.method, zeta, results[0] if len(results) == 1 else None, label=row.label,
+                                 seed_results=results))
+    return runs
 
 
 def regenerate_tables(
@@ -60,6 +100,19 @@ def regenerate_tables(
     return runs
 
 
+def _seed_cell(results: list[EvaluationResult]) -> tuple[str, str, str]:
+    """Mean ± std over seeds (ddof 0) of the successes and of each seed's mean time, per-seed values after."""
+    import numpy as np
+
+    counts = np.array([r.successes for r in results], dtype=float)
+    means = np.array([r.mean_search_time for r in results if r.mean_search_time is not None], dtype=float)
+    stds = np.array([r.std_search_time for r in results if r.std_search_time is not None], dtype=float)
+    per_seed = ", ".join(str(r.successes) for r in results)
+    success = f"{counts.mean():.1f} ± {counts.std():.1f} /{results[0].episodes} ({per_seed})"
+    mean = "—" if means.size == 0 else f"{means.mean():.2f} ± {means.std():.2f}"
+    return success, mean, "—" if stds.size == 0 else f"{stds.mean():.2f}"
+
+
 def _cell(result: EvaluationResult | None, skipped: str | None) -> tuple[str, str, str]:
     if result is None:
         return (f"— ({skipped})", "—", "—")
@@ -79,10 +132,14 @@ def tables_markdown(runs: list[TableRun], command: str) -> str:
         lines += [f"## {title}, zeta = {zeta:g}", "", "| method | success | mean time (s) | std (s) | paper: success |"
                   " paper: mean | paper: std |", "|---|---|---|---|---|---|---|"]
         for run in (r for r in runs if r.zeta == zeta):
-            ours = _cell(run.result, run.skipped)
+            if run.seed_results is not None and len(run.seed_results) > 1:
+                ours = _seed_cell(run.seed_results)
+            else:
+                ours = _cell(run.result, run.skipped)
             paper = PAPER_TABLES.get(zeta, {}).get(run.method)
             theirs = ("—", "—", "—") if paper is None else (f"{paper[0]}/100", f"{paper[1]:.2f}", f"{paper[2]:.2f}")
-            lines.append(f"| {METHOD_NAMES.get(run.method, run.method)} | " + " | ".join(ours + theirs) + " |")
+            name = run.label or METHOD_NAMES.get(run.method, run.method)
+            lines.append(f"| {name} | " + " | ".join(ours + theirs) + " |")
         lines.append("")
     return "\n".join(lines)
 
@@ -94,6 +151,14 @@ def write_tables(runs: list[TableRun], markdown_path: Path, json_path: Path | No
         data: list[dict[str, Any]] = []
         for run in runs:
             entry: dict[str, Any] = {"method": run.method, "zeta": run.zeta, "skipped": run.skipped}
+            if run.label is not None:
+                entry["label"] = run.label
+            if run.seed_results is not None:
+                entry["seeds"] = []
+                for result in run.seed_results:
+                    summary = result.to_dict()
+                    summary.pop("trials")
+                    entry["seeds"].append(summary)
             if run.result is not None:
                 summary = run.result.to_dict()
                 summary.pop("trials")

@@ -198,3 +198,23 @@ def test_discarded_unfinished_episode_is_never_sampled_and_rows_are_reused():
     assert 9.0 not in set(batch.observations[:, :, 0].numpy().ravel())
     assert sorted(set(batch.mask.sum(axis=1).int().tolist())) == [3, 5]
     assert buffer.pos == 12 % buffer.buffer_size  # the new episode was written after the discarded rows
+
+
+def test_episode_index_matches_a_full_scan_through_wraps_and_overwrites():
+    rng = np.random.default_rng(0)
+    buffer = make_buffer(60, n_envs=3)
+    lengths = [list(rng.integers(1, 9, size=40)) for _ in range(3)]
+    total = min(sum(ls) for ls in lengths)
+    lengths = [ls[: np.searchsorted(np.cumsum(ls), total, side="right")] for ls in lengths]
+    for ls in lengths:  # equal totals per env, as the helper needs
+        ls.append(total - sum(ls)) if total > sum(ls) else None
+    add_episodes(buffer, lengths)
+    rows = np.arange(buffer.buffer_size)[:, None]
+    scan = np.nonzero((buffer.ep_length > 0) & (buffer.ep_start == rows))
+    fast = buffer._episode_starts()
+    np.testing.assert_array_equal(np.stack(scan), np.stack(fast))
+    state = buffer.__dict__.copy()
+    del state["_complete"], state["_complete_arrays"]  # a buffer pickled before the index existed rebuilds it
+    old = EpisodicReplayBuffer.__new__(EpisodicReplayBuffer)
+    old.__dict__.update(state)
+    np.testing.assert_array_equal(np.stack(old._episode_starts()), np.stack(scan))

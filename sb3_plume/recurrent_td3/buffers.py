@@ -84,6 +84,10 @@ class EpisodicReplayBuffer(ReplayBuffer):
         self._current_ep_start = np.zeros(self.n_envs, dtype=np.int64)
         # Steps stored so far of each env's unfinished episode.
         self._running_steps = np.zeros(self.n_envs, dtype=np.int64)
+        # (start row, env) -> length of every complete episode, kept as episodes close or are overwritten,
+        # so that sampling never scans the whole (often 10^6-row) storage; arrays rebuilt when it changed.
+        self._complete: dict[tuple[int, int], int] = {}
+        self._complete_arrays: tuple[np.ndarray, np.ndarray] | None = None
 
     @property
     def n_episodes(self) -> int:
@@ -106,6 +110,8 @@ class EpisodicReplayBuffer(ReplayBuffer):
             if old_length > 0:
                 old_start = self.ep_start[self.pos, env_idx]
                 self.ep_length[np.arange(old_start, old_start + old_length) % self.buffer_size, env_idx] = 0
+                self._episode_index().pop((int(old_start), env_idx), None)
+                self._complete_arrays = None
         if (self._running_steps >= self.buffer_size).any():
             # The running episode would overwrite its own beginning: refuse rather than corrupt it.
             raise ValueError(
@@ -122,6 +128,9 @@ class EpisodicReplayBuffer(ReplayBuffer):
         """Record the length of env ``env_idx``'s episode, whose last step is the row before ``pos``."""
         start, length = self._current_ep_start[env_idx], self._running_steps[env_idx]
         self.ep_length[np.arange(start, start + length) % self.buffer_size, env_idx] = length
+        if length > 0:
+            self._episode_index()[(int(start), env_idx)] = int(length)
+            self._complete_arrays = None
         self._current_ep_start[env_idx] = self.pos
         self._running_steps[env_idx] = 0
 
@@ -161,14 +170,27 @@ class EpisodicReplayBuffer(ReplayBuffer):
 
     def reset(self) -> None:
         super().reset()
+        self._complete = {}
+        self._complete_arrays = None
         self.ep_length[:] = 0
         self._current_ep_start[:] = 0
         self._running_steps[:] = 0
 
+    def _episode_index(self) -> dict[tuple[int, int], int]:
+        """The complete-episode index; rebuilt by one scan for a buffer pickled before it existed."""
+        if getattr(self, "_complete", None) is None:
+            rows = np.arange(self.buffer_size)[:, None]
+            starts, envs = np.nonzero((self.ep_length > 0) & (self.ep_start == rows))
+            self._complete = {(int(r), int(e)): int(self.ep_length[r, e]) for r, e in zip(starts, envs, strict=True)}
+            self._complete_arrays = None
+        return self._complete
+
     def _episode_starts(self) -> tuple[np.ndarray, np.ndarray]:
         """(row, env) indices of the first step of every complete episode."""
-        rows = np.arange(self.buffer_size)[:, None]
-        return np.nonzero((self.ep_length > 0) & (self.ep_start == rows))
+        if getattr(self, "_complete_arrays", None) is None:
+            keys = np.array(sorted(self._episode_index()), dtype=np.int64).reshape(-1, 2)
+            self._complete_arrays = (keys[:, 0], keys[:, 1])
+        return self._complete_arrays
 
     def sample(self, batch_size: int, env: VecNormalize | None = None) -> EpisodicReplayBufferSamples:  # type: ignore[override]
         """

@@ -9,6 +9,9 @@ sb3_plume/PlumeTracking-v0:
     zeta: 2.0                  # stage 1; `sb3_plume train` sets 2, 3, 4, 5 per stage
     max_episode_seconds: 200   # T = 200 s in training
     timeout_is_terminal: true  # the time limit is a -100 failure, no bootstrap (the paper)
+    # NOT the paper (+1): with +1 per detection, staying in the plume (~1 / (1 - gamma)) outweighs the +100
+    # of a source more than ~22 steps away at gamma 0.9; with 0.1 and gamma 0.95 homing wins up to ~76 steps.
+    detection_reward: 0.1
   n_envs: 8                    # 8 robots stepped as one batch (PlumeTrackingVecEnv)
   train_freq: [16, "step"]     # learn every 16 batched steps (128 transitions, ~1 episode)
   gradient_steps: 1            # placeholder: gradient_steps_per_episode decides
@@ -20,7 +23,7 @@ sb3_plume/PlumeTracking-v0:
   max_grad_norm: null          # no clipping
   learning_rate: !!float 1e-3
   buffer_size: 1000000
-  gamma: 0.9                   # the paper
+  gamma: 0.95                  # NOT the paper (0.9): see detection_reward
   tau: 0.01
   reuse_critic_memory: true
   actor_regularization: 0.001  # NOT in the paper: penalise squared pre-tanh actions

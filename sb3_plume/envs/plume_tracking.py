@@ -50,14 +50,16 @@ class PlumeTrackingEnv(gym.Env):
     ## Rewards
 
     The paper's eq. 4: +1 for a step that ends above the detection threshold, 0 below it, +100 when
-    the source is found, -100 when the robot leaves the area or runs out of time.
+    the source is found, -100 when the robot leaves the area or runs out of time. ``detection_reward``
+    changes the +1 (a training choice: the evaluation counts successes and search times only).
 
     ## Starting State
 
     A fresh plume: 10 s of wind spin-up and 100 s of release before the robot starts. The robot starts
     at ``start`` (or uniformly at random, at least ``min_start_distance`` m from the source and
     ``start_margin`` m inside the walls) with a uniformly random heading; ``reset(options=...)`` can fix
-    ``start``, ``source`` and ``heading`` for one episode.
+    ``start``, ``source`` and ``heading`` for one episode. With ``random_source=True`` every reset without
+    a ``source`` option first draws the source uniformly, ``source_margin`` m inside the walls.
 
     ## Episode End
 
@@ -82,7 +84,8 @@ class PlumeTrackingEnv(gym.Env):
       mapping to boundary noise); ``mean_wind``: U0 (m/s); ``source``: (x, y) m
     - ``start``: (x, y) m or None (random); ``max_episode_seconds``; ``threshold`` (molecules/cm^3)
     - ``timeout_is_terminal``, ``zigzag_presearch``, ``delta_max``, ``wind_noise_std``,
-      ``sensor_time_constant`` and the rest of :class:`sb3_plume.envs.task.TaskConfig`
+      ``sensor_time_constant``, ``detection_reward``, ``random_source`` and the rest of
+      :class:`sb3_plume.envs.task.TaskConfig`
     - ``plume_config``: a full :class:`PlumeConfig`; the keywords above override its fields
     - ``render_mode``: ``"rgb_array"`` or ``"human"``
 
@@ -96,6 +99,8 @@ class PlumeTrackingEnv(gym.Env):
     ## Version History
 
     - v0: initial version (F02 model, coloured boundary noise with gain 0.2 zeta^1.5, threshold 100).
+      Later additions are opt-in keywords whose defaults keep v0's behaviour: ``detection_reward``
+      (default 1, the paper) and ``random_source`` (default False).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}

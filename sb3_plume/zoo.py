@@ -9,6 +9,8 @@ filled in when absent: ``--env sb3_plume/PlumeTracking-v0``, ``--gym-packages sb
     python -m sb3_plume.zoo train --algo rtd3 -n 20000 --seed 0 -f logs/
 
 rl-zoo3 trains one run at the ``zeta`` of the config's ``env_kwargs``; the curriculum is ``sb3_plume train``.
+A config with ``n_envs > 1`` for the plume env gets the batched :class:`~sb3_plume.envs.PlumeTrackingVecEnv`
+(under a ``VecMonitor``) instead of rl-zoo3's ``DummyVecEnv`` of single envs, as ``sb3_plume train`` does.
 rl-zoo3 reads its run folders with an unsafe YAML loader: never load run folders from strangers.
 """
 
@@ -30,7 +32,42 @@ def register_algorithms() -> dict:
 
     ALGOS["rtd3"] = RecurrentTD3
     ALGOS["rdpg"] = RDPG
+    _batch_plume_envs()
     return ALGOS
+
+
+def _batch_plume_envs() -> None:
+    """Make rl-zoo3 build several plume envs as one PlumeTrackingVecEnv (idempotent)."""
+    import os
+
+    import rl_zoo3.exp_manager as exp_manager
+
+    manager = exp_manager.ExperimentManager
+    if getattr(manager.create_envs, "_sb3_plume", False):
+        return
+    original = manager.create_envs
+
+    def create_envs(self, n_envs: int, eval_env: bool = False, no_log: bool = False):
+        if self.env_name.gym_id != PLUME_TRACKING_ID or n_envs == 1:
+            return original(self, n_envs, eval_env, no_log)
+        from stable_baselines3.common.vec_env import VecMonitor
+
+        from sb3_plume.envs import PlumeTrackingVecEnv
+
+        def batched(env_id, n_envs: int = 1, seed: int | None = None, env_kwargs=None, monitor_dir=None, **_):
+            env = PlumeTrackingVecEnv(n_envs, **(env_kwargs or {}))
+            env.seed(seed)
+            return VecMonitor(env, None if monitor_dir is None else os.path.join(monitor_dir, "batched"))
+
+        make_vec_env = exp_manager.make_vec_env
+        exp_manager.make_vec_env = batched  # rl-zoo3's create_envs calls it by this module-level name
+        try:
+            return original(self, n_envs, eval_env, no_log)
+        finally:
+            exp_manager.make_vec_env = make_vec_env
+
+    create_envs._sb3_plume = True  # type: ignore[attr-defined]
+    manager.create_envs = create_envs
 
 
 def _has(args: list[str], *flags: str) -> bool:

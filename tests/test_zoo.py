@@ -41,6 +41,15 @@ def test_zoo_trains_td3(tmp_path: Path) -> None:
     assert list((tmp_path / "logs" / "td3").glob("sb3_plume-PlumeTracking-v0_1/sb3_plume-PlumeTracking-v0.zip"))
 
 
+def test_zoo_batches_several_plume_envs(tmp_path: Path) -> None:
+    zoo(tmp_path, "--algo", "rtd3", *TINY, "batch_size:2", "n_envs:3", "train_freq:5", "gradient_steps_per_episode:1.0",
+        "policy_kwargs:dict(net_arch=[16], features_dim=16, rnn_hidden_size=16)")
+    run = tmp_path / "logs" / "rtd3" / "sb3_plume-PlumeTracking-v0_1"
+    assert (run / "sb3_plume-PlumeTracking-v0.zip").is_file()
+    # One VecMonitor file for the batched env, not one Monitor file per DummyVecEnv member.
+    assert (run / "batched.monitor.csv").is_file() and not list(run.glob("0.monitor.csv"))
+
+
 def test_zoo_trains_rtd3(tmp_path: Path) -> None:
     zoo(tmp_path, "--algo", "rtd3", *TINY, "batch_size:2",
         "policy_kwargs:dict(net_arch=[16], features_dim=16, rnn_hidden_size=16)")

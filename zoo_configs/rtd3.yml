@@ -1,4 +1,6 @@
-# Recurrent TD3 (Algorithm 1 of the paper) on the plume-tracking env, in rl-zoo3's format.
+# Recurrent TD3 (Algorithm 1 of the paper) on the plume-tracking env, in rl-zoo3's format: the paper's
+# settings, run with the speed levers that docs/training.md shows do not slow learning per episode
+# (batched collection at one update per episode, bf16 recurrent passes, training windows).
 # Read by `sb3_plume train --algo rtd3` (the curriculum) and by `python -m sb3_plume.zoo train --algo rtd3`
 # (one run at the zeta of env_kwargs). Unit conversions: shared/spec/recurrent_td3.md, section 1.
 sb3_plume/PlumeTracking-v0:
@@ -15,11 +17,21 @@ sb3_plume/PlumeTracking-v0:
     timeout_is_terminal: true  # the time limit is a -100 failure, no bootstrap (the paper)
   learning_rate: !!float 1e-3  # not in the paper (LSTM-TD3 uses 1e-3)
   buffer_size: 1000000         # transitions: ~6.9K episodes of ~145 steps (most of a stage)
-  batch_size: 32               # N = 32 whole episodes per update (not in the paper)
+  # Speed levers (results/benchmarks.md). Sampling: 64 windows of 48 loss steps after a 16-step memory
+  # burn-in instead of N = 32 whole episodes zero-padded to the longest (~3,100 loss steps of ~4,600 real
+  # ones, every transition equally likely); the paper gives no batch size.
+  batch_size: 64
+  sequence_length: 48
+  burn_in: 16
+  autocast_dtype: bfloat16     # bf16 recurrent passes; fp32 weights, heads, targets and losses
+  reuse_critic_memory: true    # the actor loss reuses Q1's memory of the critic pass (one RNN pass fewer)
+  max_grad_norm: null          # the paper clips nothing
+  n_envs: 8                    # 8 robots stepped as one batch (PlumeTrackingVecEnv), one policy pass per step
   gamma: 0.9                   # the paper
   tau: 0.01                    # the paper's rho = 0.99 read as polyak averaging: theta' <- 0.99 theta' + 0.01 theta
-  train_freq: [1, "episode"]   # one learning step after each collected episode (Algorithm 1)
-  gradient_steps: 1
+  train_freq: [16, "step"]     # learn every 16 batched steps (128 transitions, ~1 episode) ...
+  gradient_steps: 1            # (placeholder: gradient_steps_per_episode decides)
+  gradient_steps_per_episode: 1  # ... with one learning step per collected episode (Algorithm 1)
   policy_delay: 1              # Algorithm 1 updates the actor at every learning step
   # sigma = c = 10: degrees of heading on the +-90 deg action range -> 10/90 = 0.111 in SB3's scaled [-1, 1]
   target_policy_noise: 0.111   # target smoothing noise std, sigma

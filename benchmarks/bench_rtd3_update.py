@@ -87,7 +87,7 @@ def main() -> None:
     th.set_num_threads(1)
 
     configs = [
-        ("RecurrentTD3", 128, False, False, {}, "default (the paper's rtd3.yml): separate RNNs (actor, Q1, Q2)"),
+        ("RecurrentTD3", 128, False, False, {}, "paper, no levers: separate RNNs (actor, Q1, Q2), whole episodes"),
         ("RecurrentTD3", 128, False, True, {}, "+ reuse_critic_memory"),
         ("RecurrentTD3", 128, True, False, {}, "+ share_critic_rnn"),
         ("RecurrentTD3", 128, False, False, BF16, "+ bf16"),

@@ -40,19 +40,26 @@ from sb3_plume.experiments.settings import (  # noqa: E402
 )
 
 PAPER = "rtd3.yml"
+#: rtd3.yml with every speed lever off: the paper as the previous release ran it (one env, whole episodes
+#: of batch 32, fp32, Q1 memory recomputed, gradients clipped at 10).
+NO_LEVERS = {"n_envs": 1, "train_freq": [1, "episode"], "gradient_steps_per_episode": None, "autocast_dtype": None,
+             "reuse_critic_memory": False, "sequence_length": None, "burn_in": 0, "batch_size": 32,
+             "max_grad_norm": 10.0}
+BATCHED_8 = {"n_envs": 8, "train_freq": [16, "step"], "gradient_steps_per_episode": 1.0}
+BATCHED_16 = {"n_envs": 16, "train_freq": [8, "step"], "gradient_steps_per_episode": 1.0}
+WINDOWS = {"sequence_length": 48, "burn_in": 16, "batch_size": 64}
 #: name -> (algorithm, shipped config, hyperparameter overrides): each lever alone on the paper config, then combined.
 VARIANTS: dict[str, tuple[str, str, dict]] = {
-    "rtd3": ("rtd3", PAPER, {}),
-    "rtd3 + reuse_critic_memory": ("rtd3", PAPER, {"reuse_critic_memory": True}),
-    "rtd3 + bf16": ("rtd3", PAPER, {"autocast_dtype": "bfloat16"}),
-    "rtd3 + n_envs 8": ("rtd3", PAPER, {"n_envs": 8, "train_freq": [16, "step"], "gradient_steps_per_episode": 1.0}),
-    "rtd3 + n_envs 16": ("rtd3", PAPER, {"n_envs": 16, "train_freq": [8, "step"], "gradient_steps_per_episode": 1.0}),
-    "rtd3 + windows 48+16": ("rtd3", PAPER, {"sequence_length": 48, "burn_in": 16, "batch_size": 64}),
-    "rtd3 paper-exact speed-up (bf16, reuse, n_envs 8)": (
-        "rtd3", PAPER, {"autocast_dtype": "bfloat16", "reuse_critic_memory": True, "n_envs": 8,
-                        "train_freq": [16, "step"], "gradient_steps_per_episode": 1.0}),
-    "rtd3_recipe (64 units, shared critic RNN, windows, bf16, n_envs 8, 4 updates/ep)": ("rtd3", "rtd3_recipe.yml", {}),
-    "rtd3_recipe, fp32": ("rtd3", "rtd3_recipe.yml", {"autocast_dtype": None}),
+    "paper, no levers": ("rtd3", PAPER, NO_LEVERS),
+    "paper + reuse_critic_memory": ("rtd3", PAPER, {**NO_LEVERS, "reuse_critic_memory": True}),
+    "paper + bf16": ("rtd3", PAPER, {**NO_LEVERS, "autocast_dtype": "bfloat16"}),
+    "paper + windows 48+16": ("rtd3", PAPER, {**NO_LEVERS, **WINDOWS}),
+    "paper + n_envs 8": ("rtd3", PAPER, {**NO_LEVERS, **BATCHED_8}),
+    "paper + n_envs 16": ("rtd3", PAPER, {**NO_LEVERS, **BATCHED_16}),
+    "rtd3.yml as shipped (all levers, fp32)": ("rtd3", PAPER, {"autocast_dtype": None}),
+    "rtd3.yml as shipped (all levers, n_envs 16)": ("rtd3", PAPER, BATCHED_16),
+    "rtd3.yml as shipped (all levers)": ("rtd3", PAPER, {}),
+    "rtd3_recipe.yml (64 units, shared critic RNN, 4 updates/ep)": ("rtd3", "rtd3_recipe.yml", {}),
     "rdpg": ("rdpg", "rdpg.yml", {}),
     "td3": ("td3", "td3.yml", {}),
 }

@@ -9,8 +9,9 @@ hyperparameters of the config, values parsed as YAML), then scores the final mod
 400 s, trial seeds 10_000 + seed — never on the Table protocol, which reports the shipped agents.
 It writes ``results/probes/NAME_seedS.json`` with the training curve summary (episodes and wall
 seconds until the 100-episode training success first reaches 50 % and 80 %, final last-100
-success) and the validation result; ``scripts/probe_table.py`` turns those files into the ablation
-table of ``docs/training.md``.
+success) and the validation result, and the resolved config as ``results/probes/configs/NAME.yml`` (so
+the probe reruns as it ran even after the source config changes); ``scripts/probe_table.py`` turns those
+files into the ablation table of ``docs/training.md``.
 """
 
 from __future__ import annotations
@@ -62,7 +63,8 @@ def main() -> int:
     for item in args.overrides:
         key, _, value = item.partition("=")
         hyperparams[key] = yaml.safe_load(value)
-    config_path = args.runs / f"{args.name}.yml"
+    # The resolved config is committed with the results, so every probe can be rerun as it ran.
+    config_path = PROBE_DIR / "configs" / f"{args.name}.yml"
     config_path.parent.mkdir(parents=True, exist_ok=True)
     config_path.write_text(yaml.safe_dump({"sb3_plume/PlumeTracking-v0": hyperparams}, sort_keys=False))
     load_hyperparams(config_path, args.algo)  # the overrides must be known keys
@@ -84,6 +86,8 @@ def main() -> int:
         record = {
             "name": args.name, "seed": seed, "algo": args.algo, "episodes": args.episodes,
             "command": "python scripts/learning_probe.py " + " ".join(sys.argv[1:]),
+            "rerun": f"python scripts/learning_probe.py {args.name} --config {config_path} --seeds {seed} "
+                     f"--episodes {args.episodes} --val-episodes {args.val_episodes}",
             "hyperparams": hyperparams,
             "wall_seconds": summary["wall_seconds"],
             "train_success_last100": summary["success_rate_last100"],

@@ -51,8 +51,10 @@ def main() -> int:
             f"{fmt([r['wall_to_80'] for r in rows])} | "
             f"{fmt([r['validation']['success_rate'] for r in rows], 100)} | "
             f"{fmt([r['validation']['mean_search_time'] for r in rows])} |")
-        commands += sorted({r["command"] for r in rows})
-    lines += ["", "Commands:", ""] + [f"- `{c}`" for c in commands] + [""]
+        commands += [f"python scripts/learning_probe.py {name} --config results/probes/configs/{name}.yml "
+                     f"--seeds {' '.join(str(r['seed']) for r in rows)} --episodes {rows[0]['episodes']}"]
+    lines += ["", "Rerun a row (its resolved config is committed in `results/probes/configs/`):", ""]
+    lines += [f"- `{c}`" for c in commands] + [""]
     Path("results/probes.md").write_text("\n".join(lines))
     print("\n".join(lines))
     return 0

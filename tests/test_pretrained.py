@@ -35,3 +35,20 @@ def test_unknown_agent_names_the_available_ones():
     with pytest.raises(ValueError, match="no pretrained agent 'nope'; available"):
         pretrained.path("nope")
     assert pretrained.resolve("some/file.zip") == "some/file.zip"
+
+
+def test_sb3_td3_exports_weights_only_and_acts_the_same(tmp_path):
+    import gymnasium as gym
+    from stable_baselines3 import TD3
+
+    from sb3_plume.experiments.policies import load_model
+    from sb3_plume.recurrent_td3 import export_policy, load_exported_policy
+
+    model = TD3("MlpPolicy", gym.make("Pendulum-v1"), policy_kwargs=dict(net_arch=[16, 16]), learning_starts=10, seed=0)
+    model.learn(40)
+    folder = export_policy(model, tmp_path / "td3")
+    policy = load_exported_policy(folder)
+    obs = np.random.default_rng(0).uniform(-1, 1, (8, 3)).astype(np.float32)
+    np.testing.assert_allclose(policy.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0],
+                               rtol=1e-6)
+    assert type(load_model("td3", str(folder))).__name__ == "TD3Policy"  # evaluate --method td3 --model DIR

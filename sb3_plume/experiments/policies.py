@@ -136,7 +136,7 @@ def load_model(method: str, path: str):
     import torch
 
     torch.set_num_threads(1)  # one process per core already; more threads only contend
-    if method == "td3":
+    if method == "td3" and not Path(path).is_dir():
         from stable_baselines3 import TD3
 
         return TD3.load(path, device="cpu")

@@ -17,6 +17,8 @@ import stable_baselines3
 import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.torch_layers import FlattenExtractor
+from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
 from sb3_plume.recurrent_td3.recurrent_policy import RecurrentTD3Policy
@@ -26,20 +28,19 @@ FORMAT_VERSION = 1
 WEIGHTS_FILE = "policy.pt"
 MANIFEST_FILE = "manifest.json"
 
-POLICY_CLASSES: dict[str, type[RecurrentTD3Policy]] = {"RecurrentTD3Policy": RecurrentTD3Policy}
+POLICY_CLASSES: dict[str, type[RecurrentTD3Policy] | type[TD3Policy]] = {
+    "RecurrentTD3Policy": RecurrentTD3Policy,
+    "TD3Policy": TD3Policy,  # SB3's TD3 / DDPG "MlpPolicy", with its default flatten extractor
+}
 ACTIVATIONS: dict[str, type[nn.Module]] = {
     cls.__name__: cls for cls in (nn.ReLU, nn.Tanh, nn.ELU, nn.LeakyReLU, nn.GELU, nn.SiLU)
 }
-# Constructor arguments that describe the networks (optimizer settings do not travel).
-NETWORK_KWARGS = (
-    "net_arch",
-    "features_dim",
-    "rnn_hidden_size",
-    "n_rnn_layers",
-    "rnn_type",
-    "n_critics",
-    "share_critic_rnn",
-)
+# Constructor arguments that describe the networks, per policy class (optimizer settings do not travel).
+NETWORK_KWARGS: dict[str, tuple[str, ...]] = {
+    "RecurrentTD3Policy": ("net_arch", "features_dim", "rnn_hidden_size", "n_rnn_layers", "rnn_type", "n_critics",
+                           "share_critic_rnn"),
+    "TD3Policy": ("net_arch", "n_critics", "share_features_extractor"),
+}
 
 
 def _box_to_json(space: spaces.Space) -> dict[str, Any]:
@@ -67,7 +68,7 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
     """
     Write a policy's weights and a JSON manifest into the folder ``path``.
 
-    :param model: A trained ``RecurrentTD3`` / ``RDPG`` or its policy
+    :param model: A trained ``RecurrentTD3`` / ``RDPG`` / SB3 ``TD3`` (``MlpPolicy``), or its policy
     :param path: Folder to create (or overwrite the two files in)
     :param env_id: Gymnasium id of the env the policy was trained on, recorded in the manifest
     :return: The folder
@@ -79,6 +80,9 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
     if POLICY_CLASSES.get(name) is not type(policy):
         raise ValueError(f"Only {sorted(POLICY_CLASSES)} can be exported, not {name}")
     params = policy._get_constructor_parameters()
+    if name == "TD3Policy" and params.get("features_extractor_class") is not FlattenExtractor:
+        raise ValueError("Only TD3 MlpPolicy (FlattenExtractor) can be exported, "
+                         f"not {params.get('features_extractor_class')}")
     activation = params["activation_fn"]
     if ACTIVATIONS.get(activation.__name__) is not activation:
         raise ValueError(f"Activation {activation} cannot be exported; use one of {sorted(ACTIVATIONS)}")
@@ -86,7 +90,7 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
         "policy_class": name,
-        "policy_kwargs": {key: params[key] for key in NETWORK_KWARGS} | {"activation_fn": activation.__name__},
+        "policy_kwargs": {key: params[key] for key in NETWORK_KWARGS[name]} | {"activation_fn": activation.__name__},
         "observation_space": _box_to_json(policy.observation_space),
         "action_space": _box_to_json(policy.action_space),
         "env_id": env_id,
@@ -103,13 +107,14 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
     return folder
 
 
-def load_exported_policy(path: str | Path, device: th.device | str = "cpu") -> RecurrentTD3Policy:
+def load_exported_policy(path: str | Path, device: th.device | str = "cpu") -> RecurrentTD3Policy | TD3Policy:
     """
     Rebuild a policy written by ``export_policy``, without unpickling anything.
 
     :param path: The folder written by ``export_policy``
     :param device: Device to put the policy on
-    :return: The policy, in evaluation mode; use ``policy.predict(obs, state, episode_start)``
+    :return: The policy, in evaluation mode; use ``policy.predict(obs, state, episode_start)`` (a
+        ``TD3Policy`` ignores ``state``: it has none)
     """
     folder = Path(path)
     manifest = json.loads((folder / MANIFEST_FILE).read_text())

@@ -145,3 +145,16 @@ def test_every_algorithm_trains_a_tiny_stage(tmp_path: Path, algo: str) -> None:
                              output=tmp_path / "run", eval_episodes=1, progress=False)
     summary = run_training(settings)[0]
     assert summary["episodes"] == 3 and (tmp_path / "run" / "stage1" / "model.zip").is_file()
+
+
+def test_env_kwarg_overrides_the_config_for_this_call(tmp_path: Path) -> None:
+    config, out = small_config("td3", tmp_path), tmp_path / "run"
+    train("--algo", "td3", "--config", str(config), "--output", str(out), "--episodes", "3", "--stage", "1",
+          "--eval-episodes", "0", "--env-kwarg", "max_episode_seconds=30", "--env-kwarg", "detection_reward=0.5")
+    summary = json.loads((out / "stage1" / "summary.json").read_text())
+    assert summary["env_kwargs"]["max_episode_seconds"] == 30 and summary["env_kwargs"]["detection_reward"] == 0.5
+    episodes = json.loads((out / "stage1" / "episodes.json").read_text())["episodes"]
+    assert all(e["time"] <= 30 + 1e-6 for e in episodes)
+    bad = train("--algo", "td3", "--config", str(config), "--output", str(tmp_path / "bad"), "--stage", "1",
+                "--env-kwarg", "max_episode_secs=30", check=False)
+    assert bad.returncode == 2 and "unknown env keyword" in bad.stderr and "Traceback" not in bad.stderr

@@ -40,6 +40,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
     parser.add_argument("--eval-episodes", type=int, default=DEFAULTS.eval_episodes,
                         help="trials per evaluation (0: no evaluation at all)")
     parser.add_argument("--eval-zeta", type=float, default=None, help="zeta of the evaluations; None: the stage's")
+    parser.add_argument("--env-kwarg", action="append", default=[], metavar="KEY=VALUE", dest="env_kwarg",
+                        help="set an env keyword (value read as YAML) on top of the config's env_kwargs, for the "
+                             "stages of this call, e.g. max_episode_seconds=400; repeatable")
     parser.add_argument("--device", default=DEFAULTS.device, help="torch device")
     parser.add_argument("--threads", type=int, default=DEFAULTS.torch_threads, help="torch threads")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -57,13 +60,27 @@ def stage_episodes(text: str) -> int | tuple[int, ...]:
     return counts[0] if len(counts) == 1 else counts
 
 
+def env_overrides(items: list[str]) -> dict:
+    """``["max_episode_seconds=400"]`` -> ``{"max_episode_seconds": 400}`` (values parsed as YAML)."""
+    import yaml
+
+    overrides = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--env-kwarg {item!r} must be KEY=VALUE")
+        overrides[key] = yaml.safe_load(value)
+    return overrides
+
+
 def settings_from_args(args: argparse.Namespace) -> TrainSettings:
     algo = args.algo or (algo_from_config(args.config) if args.config is not None else None) or DEFAULTS.algo
     settings = TrainSettings(
         algo=algo, stage=args.stage, config=args.config, episodes=args.episodes,
         warmup_fraction=args.warmup_fraction, output=args.output, seed=args.seed, resume=args.resume,
         checkpoint_every=args.checkpoint_every, eval_every=args.eval_every, eval_episodes=args.eval_episodes,
-        eval_zeta=args.eval_zeta, device=args.device, torch_threads=args.threads, progress=not args.no_progress,
+        eval_zeta=args.eval_zeta, env_overrides=env_overrides(args.env_kwarg),
+        device=args.device, torch_threads=args.threads, progress=not args.no_progress,
         verbose=args.verbose,
     )
     settings.validate()

@@ -98,6 +98,7 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
                          f"continue it, or choose another --output")
 
     kwargs, env_kwargs, n_envs = split_hyperparams(hyperparams)
+    env_kwargs.update(settings.env_overrides)
     folder.mkdir(parents=True, exist_ok=True)
     seed = stage_seed(settings, stage)
     state: dict[str, Any] = {}
@@ -175,6 +176,7 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         "initial_parameters": state.get("initial_parameters"), "final_parameters": parameters_digest(model),
         "resumed_at": state.get("resumed_at", []),
         "replay_buffer_size": _buffer_size(model),
+        "env_kwargs": env_kwargs,
     }
     write_json(summary_path, _json_safe(summary))
     write_json(folder / "episodes.json", _json_safe({"episodes": curriculum.episodes_log}))

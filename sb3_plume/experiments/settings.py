@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import importlib
 import inspect
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -69,6 +69,8 @@ class TrainSettings:
     """trials per periodic evaluation (the Tables use 100; a few keep training fast)"""
     eval_zeta: float | None = None
     """turbulence of the periodic evaluation; None = the stage's zeta"""
+    env_overrides: dict[str, Any] = field(default_factory=dict)
+    """env keyword arguments set on top of the config's env_kwargs for the stages of this invocation"""
     device: str = "cpu"
     """torch device"""
     torch_threads: int = 1
@@ -116,6 +118,14 @@ class TrainSettings:
         for name in ("checkpoint_every", "eval_every", "eval_episodes"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0")
+        if self.env_overrides:
+            from sb3_plume.envs import PlumeTrackingEnv, TaskConfig
+
+            known = set(inspect.signature(PlumeTrackingEnv.__init__).parameters) | set(TaskConfig.__dataclass_fields__)
+            known -= {"self", "task_kwargs", "render_mode"}
+            unknown = sorted(set(self.env_overrides) - known)
+            if unknown:
+                raise ValueError(f"unknown env keyword(s) {unknown}; accepted: {', '.join(sorted(known))}")
         if not 0.0 <= self.warmup_fraction <= 1.0:
             raise ValueError(f"warmup_fraction={self.warmup_fraction!r} must be between 0 and 1")
 

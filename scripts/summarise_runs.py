@@ -23,6 +23,7 @@ def command_of(settings: dict) -> str:
     parts += [f"--episodes {episodes}", f"--output {settings['output']}", f"--seed {settings['seed']}",
               f"--checkpoint-every {settings['checkpoint_every']}", f"--eval-every {settings['eval_every']}",
               f"--eval-episodes {settings['eval_episodes']}"]
+    parts += [f"--env-kwarg {k}={v}" for k, v in (settings.get("env_overrides") or {}).items()]
     return " ".join(parts)
 
 
@@ -34,15 +35,31 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("runs", nargs="+", type=Path)
     parser.add_argument("--out", type=Path, default=Path("results/training_runs.md"))
+    parser.add_argument("--append", action="store_true",
+                        help="keep the runs already in --out (those not named again) and add these after them")
     args = parser.parse_args()
-    lines = ["# Training runs", "", "Written by `python scripts/summarise_runs.py " + " ".join(map(str, args.runs))
-             + "`.", "", "Training success uses the exploration noise; the evaluation is deterministic, on the Table "
-             "protocol (start (80, -40), source (20, 0), 400 s) at the stage's zeta.", ""]
-    stages_json = {}
+    kept, stages_json, commands = [], {}, []
+    if args.append and args.out.is_file():
+        old = args.out.read_text()
+        commands = [line for line in old.splitlines() if line.startswith("Written by `")]
+        names = {run.name for run in args.runs}
+        for section in old.split("\n## ")[1:]:
+            if section.split("\n", 1)[0].strip() not in names:
+                kept.append("## " + section.rstrip() + "\n")
+        if args.out.with_suffix(".json").is_file():
+            stages_json = {k: v for k, v in json.loads(args.out.with_suffix(".json").read_text()).items()
+                           if k.split("/")[0] not in names}
+    commands.append("Written by `python scripts/summarise_runs.py " + " ".join(map(str, args.runs))
+                    + (" --append" if args.append else "") + "`.")
+    lines = ["# Training runs", "", *commands, "", "Training success uses the exploration noise; the evaluation is "
+             "deterministic, on the Table protocol (start (80, -40), source (20, 0), 400 s) at the stage's zeta.", "",
+             *kept]
     for run in args.runs:
         meta = json.loads((run / "run.json").read_text())
         hp = meta["hyperparams"]
         lines += [f"## {run.name}", "", f"`{command_of(meta['settings'])}`", ""]
+        if meta.get("note"):
+            lines += [meta["note"], ""]
         if meta["settings"]["stage"] != "all":
             stages = ", ".join(p.parent.name[len("stage"):] for p in sorted(run.glob("stage*/summary.json")))
             lines += [f"Run one stage per call (`--stage` {stages} in turn, same other arguments); run.json keeps "
@@ -50,14 +67,15 @@ def main() -> None:
         lines += [
                   f"gamma = {hp.get('gamma')}, batch = {hp.get('batch_size')}, lr = {hp.get('learning_rate')}, "
                   f"policy_kwargs = {hp.get('policy_kwargs')}", "",
-                  "| stage | zeta | episodes | train success (all / last 100) | eval success | eval trials "
-                  "| wall (s) |",
-                  "|---|---|---|---|---|---|---|"]
+                  "| stage | zeta | episodes | episode limit (s) | train success (all / last 100) | eval success "
+                  "| eval trials | wall (s) |",
+                  "|---|---|---|---|---|---|---|---|"]
         for summary_path in sorted(run.glob("stage*/summary.json")):
             s = json.loads(summary_path.read_text())
             stages_json[f"{run.name}/{summary_path.parent.name}"] = s
             final = s.get("final_eval") or {}
-            lines.append(f"| {s['stage']} | {s['zeta']:g} | {s['episodes']} | {pct(s['success_rate'])} / "
+            limit = (s.get("env_kwargs") or hp.get("env_kwargs") or {}).get("max_episode_seconds", "—")
+            lines.append(f"| {s['stage']} | {s['zeta']:g} | {s['episodes']} | {limit} | {pct(s['success_rate'])} / "
                          f"{pct(s['success_rate_last100'])} | {pct(final.get('success_rate'))} | "
                          f"{final.get('episodes', '—')} | {s['wall_seconds']:.0f} |")
         lines.append("")

@@ -33,6 +33,7 @@ def main() -> None:
     parser.add_argument("name")
     parser.add_argument("--stage", type=int, default=4)
     parser.add_argument("--evaluation", type=Path, help="JSON written by `sb3_plume tables`")
+    parser.add_argument("--note", default="", help="a paragraph added to the README (provenance details)")
     args = parser.parse_args()
     model_path = args.run / f"stage{args.stage}" / "model.zip"
     model = RecurrentTD3.load(model_path, device="cpu")
@@ -54,10 +55,13 @@ def main() -> None:
         lines += ["", f"Table protocol (`{data['command']}`):", "", "| zeta | success | mean time (s) | std (s) |",
                   "|---|---|---|---|"]
         for run in data["runs"]:
-            if run.get("method") == meta["settings"]["algo"] and not run.get("skipped"):
+            # The method's own rows (extra rows carry a label, and several seeds no single result).
+            if run.get("method") == meta["settings"]["algo"] and not run.get("skipped") and not run.get("label"):
                 mean, std = run.get("mean_search_time"), run.get("std_search_time")
                 lines.append(f"| {run['zeta']:g} | {run['successes']}/{run['episodes']} | "
                              f"{'—' if mean is None else f'{mean:.1f}'} | {'—' if std is None else f'{std:.1f}'} |")
+    if args.note:
+        lines += ["", args.note]
     lines += ["", "Use: `sb3_plume evaluate --method rtd3 --model pretrained:" + args.name + " --zeta 5`, or",
               f"`sb3_plume.pretrained.load({args.name!r})` for the policy.", ""]
     (folder / "README.md").write_text("\n".join(lines))

@@ -18,7 +18,9 @@ from sb3_plume.experiments.settings import CONFIG_DIR
 #: training tests).
 SMALL = {
     "td3": {"buffer_size": 20_000, "batch_size": 64, "policy_kwargs": "dict(net_arch=[16])"},
-    "rtd3": {"buffer_size": 20_000, "batch_size": 4,
+    # One env, one update per episode: the exact-resume tests need it (the batched path has its own tests).
+    "rtd3": {"buffer_size": 20_000, "batch_size": 4, "n_envs": 1, "train_freq": [1, "episode"],
+             "gradient_steps_per_episode": None,
              "policy_kwargs": "dict(net_arch=[16], features_dim=16, rnn_hidden_size=16)"},
     "rdpg": {"buffer_size": 20_000, "batch_size": 4,
              "policy_kwargs": "dict(net_arch=[16], features_dim=16, rnn_hidden_size=16)"},

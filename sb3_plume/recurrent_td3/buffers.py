@@ -15,7 +15,8 @@ from sb3_plume.recurrent_td3.type_aliases import EpisodicReplayBufferSamples
 
 class EpisodicReplayBuffer(ReplayBuffer):
     """
-    Replay buffer that samples whole episodes, zero-padded and masked, for recurrent critics and actors.
+    Replay buffer that samples whole episodes (or training windows of them), zero-padded and masked, for
+    recurrent critics and actors.
 
     Storage is SB3's ``ReplayBuffer`` layout, ``(buffer_size // n_envs, n_envs, ...)``: each env column
     is a ring buffer that is contiguous in time, so an episode is a run of rows in one column.

@@ -37,8 +37,10 @@ class RecurrentTD3(TD3):
     "Robotic Odor Source Localization via End-to-End Recurrent Deep Reinforcement
     Learning" (Algorithm 1, Fig. 3), on top of TD3 (Fujimoto et al. 2018,
     https://arxiv.org/abs/1802.09477) and RDPG (Heess et al. 2015, https://arxiv.org/abs/1512.04455).
-    Whole episodes are replayed from a zero memory (as LSTM-TD3 and pomdp-baselines do), losses are
-    averaged over the real (unpadded) steps, and the memory reads past observations and past actions.
+    Whole episodes are replayed from a zero memory (as LSTM-TD3 and pomdp-baselines do), or training
+    windows after a burn-in (``sequence_length``, ``burn_in``); losses are averaged over the real loss
+    steps (no padding, no burn-in), and the memory reads past observations and past actions. A starting
+    point for a new POMDP is ``POMDP_PRESET`` in ``examples/recurrent_td3_masked_pendulum.py``.
 
     Defaults are SB3-like; the paper's settings are ``gamma=0.9``, ``tau=0.01`` (its ρ = 0.99),
     ``policy_delay=1``, ``target_policy_noise=target_noise_clip=0.111`` and

@@ -14,7 +14,8 @@ TorchRNNStates = tuple[th.Tensor, ...]
 class EpisodicReplayBufferSamples(NamedTuple):
     """A minibatch of whole episodes, zero-padded to the longest one of the batch (length L).
 
-    Per-step tensors are shaped (N, L, ·) and scalars (N, L); ``mask`` is 1 on real steps, 0 on padding.
+    Per-step tensors are shaped (N, L, ·) and scalars (N, L); ``mask`` is 1 on the steps that enter the
+    losses, 0 on padding and on burn-in steps (training windows).
     ``dones`` already excludes time-limit truncations, so ``1 - dones`` is the bootstrap factor.
     """
 

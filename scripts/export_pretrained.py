@@ -22,7 +22,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from summarise_runs import command_of  # noqa: E402
 
 from sb3_plume.envs import PLUME_TRACKING_ID  # noqa: E402
-from sb3_plume.recurrent_td3 import RecurrentTD3, export_policy  # noqa: E402
+from sb3_plume.experiments.policies import load_model  # noqa: E402
+from sb3_plume.recurrent_td3 import export_policy  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -36,9 +37,10 @@ def main() -> None:
     parser.add_argument("--note", default="", help="a paragraph added to the README (provenance details)")
     args = parser.parse_args()
     model_path = args.run / f"stage{args.stage}" / "model.zip"
-    model = RecurrentTD3.load(model_path, device="cpu")
-    folder = export_policy(model, ROOT / "sb3_plume" / "pretrained" / args.name, env_id=PLUME_TRACKING_ID)
     meta = json.loads((args.run / "run.json").read_text())
+    algo = meta["settings"]["algo"]
+    model = load_model(algo, str(model_path))  # the class of the run's algorithm (rtd3, rdpg, td3)
+    folder = export_policy(model, ROOT / "sb3_plume" / "pretrained" / args.name, env_id=PLUME_TRACKING_ID)
     lines = [f"# {args.name}", "", f"{meta['settings']['algo']} trained with this package's curriculum, "
              f"stage {args.stage} of `{args.run}` (weights-only export).", "", "Trained with:", "",
              f"    {command_of(meta['settings'])}", "", "| stage | zeta | episodes | train success (last 100) | eval "
@@ -62,7 +64,7 @@ def main() -> None:
                              f"{'—' if mean is None else f'{mean:.1f}'} | {'—' if std is None else f'{std:.1f}'} |")
     if args.note:
         lines += ["", args.note]
-    lines += ["", "Use: `sb3_plume evaluate --method rtd3 --model pretrained:" + args.name + " --zeta 5`, or",
+    lines += ["", f"Use: `sb3_plume evaluate --method {algo} --model pretrained:" + args.name + " --zeta 5`, or",
               f"`sb3_plume.pretrained.load({args.name!r})` for the policy.", ""]
     (folder / "README.md").write_text("\n".join(lines))
     print(f"wrote {folder}")

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from sb3_plume import pretrained
 from sb3_plume.experiments.evaluation import TABLE_SOURCE, TABLE_START, EvaluationConfig, evaluate
-from sb3_plume.experiments.policies import MODEL_METHODS, PolicySpec
+from sb3_plume.experiments.policies import PolicySpec
 
 
 def turned(degrees: float, speed: float = 1.0) -> tuple[float, float]:
@@ -58,7 +58,7 @@ def main() -> int:
     models = dict(item.split("=", 1) for item in args.model)
     specs = {}
     for method in args.methods:
-        path = models.get(method) or (pretrained.default_for(method) if method in MODEL_METHODS else None)
+        path = models.get(method) or pretrained.default_for(method)  # None for navigators: no agent ships
         specs[method] = PolicySpec(method, model_path=path)
         specs[method].validate()
     rows, data = [], []

@@ -20,7 +20,7 @@ import numpy as np
 
 from sb3_plume import pretrained
 from sb3_plume.experiments.evaluation import TABLE_SOURCE, EvaluationConfig, evaluate
-from sb3_plume.experiments.policies import MODEL_METHODS, PolicySpec
+from sb3_plume.experiments.policies import PolicySpec
 
 
 def main() -> int:
@@ -47,7 +47,7 @@ def main() -> int:
     cells = []
     fig, axes = plt.subplots(1, len(args.methods), figsize=(4.6 * len(args.methods), 4.2), squeeze=False)
     for ax, method in zip(axes[0], args.methods, strict=True):
-        path = models.get(method) or (pretrained.default_for(method) if method in MODEL_METHODS else None)
+        path = models.get(method) or pretrained.default_for(method)  # None for navigators: no agent ships
         spec = PolicySpec(method, model_path=path)
         spec.validate()
         rates = np.full((len(ys), len(xs)), np.nan)

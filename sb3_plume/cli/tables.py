@@ -42,8 +42,9 @@ def run(args: argparse.Namespace) -> int:
 
     models = {m: getattr(args, m) for m in ("rtd3", "td3", "rdpg") if getattr(args, m)}
     for method in ("rtd3", "td3", "rdpg"):  # learned methods without --PATH use their shipped agent, if any
-        if method in args.methods and method not in models and pretrained.default_for(method):
-            models[method] = pretrained.default_for(method)
+        shipped = pretrained.default_for(method)
+        if method in args.methods and method not in models and shipped:
+            models[method] = shipped
     extras = [ExtraRow.parse(text) for text in args.extra]
     for row in extras:
         for path in row.models:

@@ -189,3 +189,21 @@ def test_init_from_fine_tunes_saved_weights_in_a_new_run(tmp_path: Path) -> None
                      check=False)
     assert mismatch.returncode == 2 and "does not fit the networks" in mismatch.stderr
     assert "Traceback" not in mismatch.stderr
+
+
+def test_snapshots_are_kept_after_the_stage_and_load(tmp_path: Path) -> None:
+    from stable_baselines3 import TD3
+
+    config, out = small_config("td3", tmp_path), tmp_path / "run"
+    train("--algo", "td3", "--config", str(config), "--output", str(out), "--episodes", "7", "--stage", "1",
+          "--eval-episodes", "0", "--snapshot-every", "3", "--env-kwarg", "max_episode_seconds=30")
+    snapshots = sorted((out / "stage1" / "snapshots").glob("*.zip"))
+    # Every 3 episodes before the stage's end; the final model stays stage1/model.zip.
+    assert [p.name for p in snapshots] == ["ep0000003.zip", "ep0000006.zip"]
+    assert not (out / "stage1" / "checkpoints").exists()
+    model = TD3.load(snapshots[-1], device="cpu")
+    action, _ = model.predict(model.observation_space.sample(), deterministic=True)
+    assert model.action_space.contains(action)
+    bad = train("--algo", "td3", "--config", str(config), "--output", str(tmp_path / "bad"), "--stage", "1",
+                "--snapshot-every", "-1", check=False)
+    assert bad.returncode == 2 and "snapshot_every=-1" in bad.stderr and "Traceback" not in bad.stderr

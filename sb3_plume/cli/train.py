@@ -35,6 +35,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help="continue an interrupted stage from its last checkpoint; skip finished stages")
     parser.add_argument("--checkpoint-every", type=int, default=DEFAULTS.checkpoint_every,
                         help="episodes between checkpoints (0: none)")
+    parser.add_argument("--snapshot-every", type=int, default=DEFAULTS.snapshot_every,
+                        help="keep the model every this many episodes in stage<k>/snapshots/ (0: never), to "
+                             "choose among them afterwards, e.g. with scripts/validate_agents.py")
     parser.add_argument("--eval-every", type=int, default=DEFAULTS.eval_every,
                         help="episodes between evaluations on the Table protocol (0: none)")
     parser.add_argument("--eval-episodes", type=int, default=DEFAULTS.eval_episodes,
@@ -82,7 +85,8 @@ def settings_from_args(args: argparse.Namespace) -> TrainSettings:
     settings = TrainSettings(
         algo=algo, stage=args.stage, config=args.config, episodes=args.episodes,
         warmup_fraction=args.warmup_fraction, output=args.output, seed=args.seed, resume=args.resume,
-        checkpoint_every=args.checkpoint_every, eval_every=args.eval_every, eval_episodes=args.eval_episodes,
+        checkpoint_every=args.checkpoint_every, snapshot_every=args.snapshot_every,
+        eval_every=args.eval_every, eval_episodes=args.eval_episodes,
         eval_zeta=args.eval_zeta, init_from=args.init_from, env_overrides=env_overrides(args.env_kwarg),
         device=args.device, torch_threads=args.threads, progress=not args.no_progress,
         verbose=args.verbose,

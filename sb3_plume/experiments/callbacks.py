@@ -6,6 +6,7 @@
   one record per episode, shows the progress bar and logs ``curriculum/*`` and ``rollout/mean_search_time``.
 - :class:`TableEvalCallback` evaluates the model every few episodes on the paper's Table protocol.
 - :class:`EpisodeCheckpointCallback` saves model, replay buffer and counters every few episodes.
+- :class:`ModelSnapshotCallback` keeps the model every few episodes, to choose among them afterwards.
 
 Warm-up: SB3 off-policy algorithms act uniformly at random while ``num_timesteps < learning_starts``
 and do no gradient step until ``num_timesteps > learning_starts``. A stage that continues a loaded
@@ -215,3 +216,28 @@ class EpisodeCheckpointCallback(_EveryEpisodes):
     def fire(self) -> None:
         self.save()
         self.saved_at.append(time.time())
+
+
+class ModelSnapshotCallback(_EveryEpisodes):
+    """Keep the model (no replay buffer) every ``every`` episodes as ``folder/ep<episodes>.zip``.
+
+    Checkpoints are overwritten and deleted when the stage ends; snapshots stay, so the policy can be chosen
+    among them afterwards on a validation protocol (``scripts/validate_agents.py``): an off-policy actor's
+    quality swings between updates, and the last one is not always the best.
+
+    :param folder: where the snapshots go (created on the first one)
+    """
+
+    def __init__(self, curriculum: CurriculumStageCallback, every: int, folder, last: int = 0) -> None:
+        super().__init__(curriculum, every, last)
+        self.folder = folder
+        self.saved: list[str] = []
+
+    def fire(self) -> None:
+        from pathlib import Path
+
+        folder = Path(self.folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / f"ep{self.curriculum.stage_episodes:07d}.zip"
+        self.model.save(path)
+        self.saved.append(str(path))

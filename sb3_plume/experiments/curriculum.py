@@ -6,6 +6,7 @@ Layout of a run folder (``TrainSettings.output``)::
     stage1/model.zip           the stage's final model (stage 2 starts from it)
     stage1/summary.json        episodes, success rate, mean search time, wall time, evaluations
     stage1/checkpoints/        latest.json -> ep0000500/ (model.zip, replay_buffer.pkl, state.pkl)
+    stage1/snapshots/          ep0000250.zip, ... with ``snapshot_every`` (kept after the stage ends)
     tensorboard/stage1/        TensorBoard event files (one folder per stage)
 
 Stage ``k > 1`` builds a fresh model from the config, loads stage ``k - 1``'s weights and optimizer
@@ -41,7 +42,12 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
-from sb3_plume.experiments.callbacks import CurriculumStageCallback, EpisodeCheckpointCallback, TableEvalCallback
+from sb3_plume.experiments.callbacks import (
+    CurriculumStageCallback,
+    EpisodeCheckpointCallback,
+    ModelSnapshotCallback,
+    TableEvalCallback,
+)
 from sb3_plume.experiments.settings import STAGE_ZETAS, TrainSettings, load_hyperparams
 from sb3_plume.experiments.training import (
     build_model,
@@ -158,7 +164,10 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
 
     checkpoints = EpisodeCheckpointCallback(curriculum, settings.checkpoint_every, snapshot,
                                             last=state.get("stage_episodes", 0))
-    callbacks = CallbackList([curriculum, evaluation, checkpoints, *(extra_callbacks or [])])
+    # A resumed stage continues its snapshot schedule from its own episode count.
+    snapshots = ModelSnapshotCallback(curriculum, settings.snapshot_every, folder / "snapshots",
+                                      last=state.get("stage_episodes", 0))
+    callbacks = CallbackList([curriculum, evaluation, checkpoints, snapshots, *(extra_callbacks or [])])
     if "rng" in state:
         restore_rng_states(model, state["rng"])
     log_interval = 10 if isinstance(model, OffPolicyAlgorithm) else 1

@@ -63,6 +63,9 @@ class TrainSettings:
     """continue an interrupted stage from its last checkpoint; skip stages already finished"""
     checkpoint_every: int = 500
     """save model + replay buffer + counters every this many episodes (0 = never)"""
+    snapshot_every: int = 0
+    """keep the model every this many episodes in stage<k>/snapshots/ (0 = never), to choose among them on
+    a validation protocol afterwards"""
     eval_every: int = 1000
     """evaluate on the Table protocol every this many episodes (0 = never)"""
     eval_episodes: int = 5
@@ -118,7 +121,7 @@ class TrainSettings:
         counts = [self.episodes] if isinstance(self.episodes, int) else list(self.episodes)
         if any(int(n) != n or n < 1 for n in counts):
             raise ValueError(f"episodes={self.episodes!r} must be at least 1 (per stage)")
-        for name in ("checkpoint_every", "eval_every", "eval_episodes"):
+        for name in ("checkpoint_every", "snapshot_every", "eval_every", "eval_episodes"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0")
         if self.env_overrides:

@@ -218,3 +218,47 @@ def test_episode_index_matches_a_full_scan_through_wraps_and_overwrites():
     old = EpisodicReplayBuffer.__new__(EpisodicReplayBuffer)
     old.__dict__.update(state)
     np.testing.assert_array_equal(np.stack(old._episode_starts()), np.stack(scan))
+
+
+def test_mirroring_reflects_whole_sequences_about_half_the_time():
+    signs = [1.0, -1.0]
+    buffer = EpisodicReplayBuffer(1000, OBS_SPACE, ACTION_SPACE, device="cpu", mirror_observation=signs,
+                                  mirror_action=[-1.0])
+    add_episodes(buffer, [[5, 7, 9]])  # obs [episode id, step], action = episode id / 100, reward = -step
+    plain = make_buffer(1000)
+    add_episodes(plain, [[5, 7, 9]])
+    np.random.seed(0)  # noqa: NPY002 (the buffers draw from the global generator, as SB3's do)
+    batch = buffer.sample(400)
+    obs, actions, mask = batch.observations.numpy(), batch.actions.numpy(), batch.mask.numpy()
+    reflected = obs[:, 1, 1] < 0  # step 1 of a sequence: +1, or -1 when reflected (step 0 is 0 either way)
+    assert 0.4 < reflected.mean() < 0.6
+    for row in range(len(obs)):
+        length = int(mask[row].sum())
+        sign = -1.0 if reflected[row] else 1.0
+        # The second component and the action change sign over the whole sequence; the rest does not.
+        np.testing.assert_array_equal(obs[row, :length, 1], sign * np.arange(length))
+        np.testing.assert_array_equal(batch.next_observations.numpy()[row, :length, 1], sign * np.arange(1, length + 1))
+        np.testing.assert_allclose(actions[row, :length, 0], sign * obs[row, 0, 0] / 100, rtol=1e-6)
+        assert (obs[row, :length, 0] > 0).all()
+        np.testing.assert_array_equal(batch.rewards.numpy()[row, :length], -np.arange(length))
+    # Off by default; the option draws after the episodes are chosen, so the same episodes come out.
+    np.random.seed(0)  # noqa: NPY002 (the buffers draw from the global generator, as SB3's do)
+    plain_obs = plain.sample(400).observations.numpy()
+    assert (plain_obs[:, 1, 1] >= 0).all()
+    np.testing.assert_array_equal(plain_obs[:, :, 0], obs[:, :, 0])
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"mirror_observation": [1, -1]}, "give both or neither"),
+    ({"mirror_observation": [1, -1, 1], "mirror_action": [-1]}, r"mirror_observation=\[1, -1, 1\].*shape \(2,\)"),
+    ({"mirror_observation": [1, 0.5], "mirror_action": [-1]}, "one sign"),
+])
+def test_bad_mirror_signs_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        EpisodicReplayBuffer(100, OBS_SPACE, ACTION_SPACE, device="cpu", **kwargs)
+
+
+def test_mirroring_an_asymmetric_action_range_is_refused():
+    with pytest.raises(ValueError, match="not symmetric"):
+        EpisodicReplayBuffer(100, OBS_SPACE, spaces.Box(0, 1, shape=(1,), dtype=np.float32), device="cpu",
+                             mirror_observation=[1, -1], mirror_action=[-1])

@@ -44,6 +44,15 @@ class EpisodicReplayBuffer(ReplayBuffer):
     :param burn_in: With ``sequence_length``: up to this many steps before each window are replayed
         (from the episode's zero memory when the window starts within ``burn_in`` steps of it) to warm
         the memory up; they are masked out of the losses (R2D2's burn-in, from a zero state)
+    :param mirror_observation: With ``mirror_action``, a symmetry of the task to augment the data with: one
+        sign (+1 or -1) per observation component. Each sampled sequence is reflected with probability 1/2,
+        its observations, next observations and actions multiplied by these signs, while rewards and dones
+        stay. Valid when the reflected sequence is as likely as the original, e.g. for the plume env
+        ``[1, -1, 1, -1, 1]`` and ``[-1]``: the crosswind components of velocity and wind and the turn
+        change sign under the reflection y -> -y of a world whose wind, source and walls are symmetric
+        about the x axis. ``None`` (default): no augmentation
+    :param mirror_action: One sign per action component (see ``mirror_observation``); the action space
+        must be symmetric (``low == -high``) so that a reflected action is a valid one
     """
 
     ep_start: np.ndarray
@@ -60,6 +69,8 @@ class EpisodicReplayBuffer(ReplayBuffer):
         handle_timeout_termination: bool = True,
         sequence_length: int | None = None,
         burn_in: int = 0,
+        mirror_observation: list[float] | None = None,
+        mirror_action: list[float] | None = None,
     ):
         if sequence_length is not None and (int(sequence_length) != sequence_length or sequence_length < 1):
             raise ValueError(f"sequence_length={sequence_length!r} must be None (whole episodes) or an integer >= 1")
@@ -80,6 +91,7 @@ class EpisodicReplayBuffer(ReplayBuffer):
             optimize_memory_usage=False,
             handle_timeout_termination=handle_timeout_termination,
         )
+        self.mirror_observation, self.mirror_action = self._mirror_signs(mirror_observation, mirror_action)
         self.ep_start = np.zeros((self.buffer_size, self.n_envs), dtype=np.int64)
         self.ep_length = np.zeros((self.buffer_size, self.n_envs), dtype=np.int64)
         self._current_ep_start = np.zeros(self.n_envs, dtype=np.int64)
@@ -89,6 +101,28 @@ class EpisodicReplayBuffer(ReplayBuffer):
         # so that sampling never scans the whole (often 10^6-row) storage; arrays rebuilt when it changed.
         self._complete: dict[tuple[int, int], int] = {}
         self._complete_arrays: tuple[np.ndarray, np.ndarray] | None = None
+
+    def _mirror_signs(self, observation, action) -> tuple[np.ndarray | None, np.ndarray | None]:
+        """Check the reflection's signs against the spaces; raise ``ValueError`` naming the bad one."""
+        if observation is None and action is None:
+            return None, None
+        if observation is None or action is None:
+            raise ValueError("mirror_observation and mirror_action go together: give both or neither")
+        if not isinstance(self.observation_space, spaces.Box) or not isinstance(self.action_space, spaces.Box):
+            raise ValueError("mirroring needs Box observation and action spaces")
+        signs = []
+        for name, value, space in (("mirror_observation", observation, self.observation_space),
+                                   ("mirror_action", action, self.action_space)):
+            array = np.asarray(value, dtype=np.float32)
+            if array.shape != space.shape or not np.all(np.abs(array) == 1):
+                raise ValueError(f"{name}={list(value)!r} must hold one sign (+1 or -1) per component, shape "
+                                 f"{space.shape}")
+            signs.append(array)
+        low, high = self.action_space.low, self.action_space.high
+        flipped = signs[1] < 0
+        if not np.allclose(low[flipped], -high[flipped]):
+            raise ValueError(f"mirror_action flips action components whose range [{low}, {high}] is not symmetric")
+        return signs[0], signs[1]
 
     @property
     def n_episodes(self) -> int:
@@ -246,10 +280,24 @@ class EpisodicReplayBuffer(ReplayBuffer):
             return np.where(valid.reshape(valid.shape + (1,) * (array.ndim - 2)), array, 0).astype(np.float32)
 
         dones = self.dones[rows, cols] * (1 - self.timeouts[rows, cols])
+        observations, actions = self.observations[rows, cols], self.actions[rows, cols]
+        next_observations = self.next_observations[rows, cols]
+        mirror_observation = getattr(self, "mirror_observation", None)  # None in buffers pickled before it
+        if mirror_observation is not None:
+            # Reflect whole sequences (burn-in included), so the memory sees one consistent world. The
+            # draw happens only with mirroring on, so default sampling keeps its random stream.
+            reflect = np.random.random(len(start_rows)) < 0.5  # noqa: NPY002
+
+            def reflected(array: np.ndarray, signs: np.ndarray) -> np.ndarray:
+                return np.where(reflect.reshape((-1, 1) + (1,) * (array.ndim - 2)), array * signs, array)
+
+            observations = reflected(observations, mirror_observation)
+            next_observations = reflected(next_observations, mirror_observation)
+            actions = reflected(actions, self.mirror_action)
         data = (
-            padded(self._normalize_obs(self.observations[rows, cols], env)),
-            padded(self.actions[rows, cols]),
-            padded(self._normalize_obs(self.next_observations[rows, cols], env)),
+            padded(self._normalize_obs(observations, env)),
+            padded(actions),
+            padded(self._normalize_obs(next_observations, env)),
             padded(dones),
             padded(self._normalize_reward(self.rewards[rows, cols], env)),
             mask.astype(np.float32),

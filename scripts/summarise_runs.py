@@ -24,6 +24,8 @@ def command_of(settings: dict) -> str:
     parts += [f"--episodes {episodes}", f"--output {settings['output']}", f"--seed {settings['seed']}",
               f"--checkpoint-every {settings['checkpoint_every']}", f"--eval-every {settings['eval_every']}",
               f"--eval-episodes {settings['eval_episodes']}"]
+    if settings.get("snapshot_every"):
+        parts.append(f"--snapshot-every {settings['snapshot_every']}")
     if settings.get("warmup_fraction", 0.1) != 0.1:
         parts.append(f"--warmup-fraction {settings['warmup_fraction']}")
     if settings.get("init_from"):

@@ -136,7 +136,8 @@ def test_shipped_configs_are_valid() -> None:
         assert hp["gamma"] == 0.9
         if algo != "ppo_lstm":
             assert hp["noise_std"] == pytest.approx(10 / 90, abs=1e-3) and hp["tau"] == 0.01
-    for path in sorted(CONFIG_DIR.glob("*.yml")):  # every variant config loads for the algorithm it is named after
+    # Every variant config (and probe config) loads for the algorithm it is named after.
+    for path in sorted([*CONFIG_DIR.glob("*.yml"), *CONFIG_DIR.glob("probes/*.yml")]):
         algo = next(a for a in sorted(ALGORITHMS, key=len, reverse=True) if path.stem.startswith(a))
         assert load_hyperparams(path, algo)["policy"]
 

@@ -5,9 +5,10 @@
 
 Each model runs ``--episodes`` trials per zeta with a random start and a random source per trial (the
 env's rules), 400 s, trial seeds from ``--seed`` (disjoint from the Table seeds 0-99 and the probes'
-10000+). ``--wind-angles`` adds cells with the mean wind U0 = (1, 0) m/s turned by those angles (degrees,
-counter-clockwise). The chosen agent is the one with the highest success summed over the cells, then the lowest
-mean search time. Writes the Markdown table and a JSON beside it.
+10000+). ``--source X Y`` fixes the source (random starts stay). ``--wind-angles`` adds cells with the mean
+wind U0 = (1, 0) m/s turned by those angles (degrees, counter-clockwise). The chosen agent is the one with
+the highest success summed over the cells, then the lowest mean search time. Writes the Markdown table and a
+JSON beside it.
 """
 
 from __future__ import annotations
@@ -31,6 +32,8 @@ def main() -> int:
     parser.add_argument("--wind-angles", nargs="+", type=float, default=[0.0])
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=20_000)
+    parser.add_argument("--source", nargs=2, type=float, default=None, metavar=("X", "Y"),
+                        help="a fixed source (m) instead of a random one per trial (random starts stay)")
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--out", type=Path, default=Path("results/validation.md"))
     args = parser.parse_args()
@@ -47,7 +50,8 @@ def main() -> int:
         cells = {}
         for zeta, angle in cell_keys:
             wind = (math.cos(math.radians(angle)), math.sin(math.radians(angle)))
-            config = EvaluationConfig(episodes=args.episodes, zeta=zeta, start=None, source=None, seed=args.seed,
+            config = EvaluationConfig(episodes=args.episodes, zeta=zeta, start=None,
+                                      source=None if args.source is None else tuple(args.source), seed=args.seed,
                                       mean_wind=wind, workers=args.workers, progress=False, keep_trajectories=False)
             result = evaluate(spec, config, method=args.method)
             cells[cell_name(zeta, angle)] = {"successes": result.successes, "episodes": result.episodes,
@@ -67,9 +71,11 @@ def main() -> int:
     best = min(data, key=score)
     command = "python scripts/validate_agents.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     header = " | ".join(cell_name(z, a) for z, a in cell_keys)
+    positions = ("Random start and random source per trial" if args.source is None else
+                 f"Random start per trial, source fixed at ({args.source[0]:g}, {args.source[1]:g}) m")
     lines = ["# Validation protocol (agent selection)", "", f"Command: `{command}`", "",
-             f"Random start and random source per trial, 400 s, {args.episodes} trials per cell, trial seeds from "
-             f"{args.seed}. Success and mean search time (s, over successes).", "",
+             f"{positions}, 400 s, {args.episodes} trials per cell, trial seeds from {args.seed}. Success and mean "
+             "search time (s, over successes).", "",
              f"| model | {header} |", "|---|" + "---|" * len(cell_keys), *rows, "",
              f"Chosen (most successes over the cells, then the shortest mean time): `{best['model']}`.", ""]
     args.out.write_text("\n".join(lines))

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -228,16 +229,10 @@ class ModelSnapshotCallback(_EveryEpisodes):
     :param folder: where the snapshots go (created on the first one)
     """
 
-    def __init__(self, curriculum: CurriculumStageCallback, every: int, folder, last: int = 0) -> None:
+    def __init__(self, curriculum: CurriculumStageCallback, every: int, folder: Path, last: int = 0) -> None:
         super().__init__(curriculum, every, last)
-        self.folder = folder
-        self.saved: list[str] = []
+        self.folder = Path(folder)
 
     def fire(self) -> None:
-        from pathlib import Path
-
-        folder = Path(self.folder)
-        folder.mkdir(parents=True, exist_ok=True)
-        path = folder / f"ep{self.curriculum.stage_episodes:07d}.zip"
-        self.model.save(path)
-        self.saved.append(str(path))
+        self.folder.mkdir(parents=True, exist_ok=True)
+        self.model.save(self.folder / f"ep{self.curriculum.stage_episodes:07d}.zip")

@@ -1,14 +1,16 @@
 """Why an agent fails: outcomes on the validation protocol next to a reference method, trial by trial.
 
     python scripts/failure_modes.py [--model pretrained:rtd3_plume] [--method rtd3] [--reference infotaxis] \
-        [--zeta 5] [--episodes 100] [--seed 20000] [--plots 12] [--out results/failure_modes_zeta5.md]
+        [--zeta 5] [--episodes 100] [--seed 20000] [--source X Y] [--plots 12] \
+        [--out results/failure_modes_zeta5.md]
 
 Both methods run the same trials (random start and random source per trial, 400 s, trial seeds from
-``--seed``: the validation protocol of ``scripts/validate_agents.py``). Each trial of the agent is put in one
-class: "found"; "no plume" (the env's zigzag pre-search used the whole trial without a detection, so the
-agent never acted); "timeout" and "left area" after the agent took over, split by whether the reference
-found the source in that trial. Writes the Markdown table, a JSON with every trial, and a PNG with the
-trajectories of the first ``--plots`` failures that the reference won (agent red, reference blue).
+``--seed``: the validation protocol of ``scripts/validate_agents.py``; ``--source X Y`` fixes the source).
+Each trial of the agent is put in one class: "found"; "no plume" (the env's zigzag pre-search used the whole
+trial without a detection, so the agent never acted); "timeout" and "left area" after the agent took over,
+split by whether the reference found the source in that trial. Writes the Markdown table, a JSON with every
+trial, and a PNG with the trajectories of the first ``--plots`` failures that the reference won (agent red,
+reference blue).
 """
 
 from __future__ import annotations
@@ -41,12 +43,15 @@ def main() -> int:
     parser.add_argument("--zeta", type=float, default=5.0)
     parser.add_argument("--episodes", type=int, default=100)
     parser.add_argument("--seed", type=int, default=20_000)
+    parser.add_argument("--source", nargs=2, type=float, default=None, metavar=("X", "Y"),
+                        help="a fixed source (m) instead of a random one per trial (random starts stay)")
     parser.add_argument("--plots", type=int, default=12)
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--out", type=Path, default=Path("results/failure_modes_zeta5.md"))
     args = parser.parse_args()
 
-    config = EvaluationConfig(episodes=args.episodes, zeta=args.zeta, start=None, source=None, seed=args.seed,
+    source = None if args.source is None else tuple(args.source)
+    config = EvaluationConfig(episodes=args.episodes, zeta=args.zeta, start=None, source=source, seed=args.seed,
                               workers=args.workers, progress=False, keep_trajectories=True)
     agent = evaluate(PolicySpec(args.method, model_path=args.model), config, method=args.method).trials
     reference = evaluate(PolicySpec(args.reference), config, method=args.reference).trials
@@ -59,8 +64,10 @@ def main() -> int:
         total = sum(n for (c, _), n in counts.items() if c == name)
         rows.append(f"| {name} | {total} | {counts.get((name, True), 0)} | {counts.get((name, False), 0)} |")
     lines = [f"# Failure modes of `{args.model}` at zeta = {args.zeta:g}", "", f"Command: `{command}`", "",
-             f"Validation protocol: random start and random source per trial, 400 s, {args.episodes} trials, trial "
-             f"seeds from {args.seed}; the reference ({args.reference}) runs the same trials.", "",
+             ("Validation protocol: random start and random source per trial" if source is None else
+              f"Random start per trial, source fixed at ({source[0]:g}, {source[1]:g}) m")
+             + f", 400 s, {args.episodes} trials, trial seeds from {args.seed}; the reference ({args.reference}) runs "
+             "the same trials.", "",
              f"| outcome of the agent | trials | {args.reference} found the source | {args.reference} failed |",
              "|---|---|---|---|", *rows, "",
              f"{args.reference}: {sum(r.success for r in reference)}/{args.episodes} found. \"no plume\": the zigzag "

@@ -141,6 +141,12 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
     verbose_formats = ["stdout"] if settings.verbose else []
     model.set_logger(configure(str(settings.output_dir() / "tensorboard" / f"stage{stage}"),
                                ["tensorboard", *verbose_formats]))
+    wall_before = float(state.get("wall_seconds", 0.0))
+    started = time.perf_counter()  # the stage's wall time includes collecting and pretraining on demonstrations
+    if "demonstrations" in hyperparams:
+        resumed = "rng" in state
+        state["demonstrations"] = add_stage_demonstrations(model, hyperparams["demonstrations"],
+                                                           {**env_kwargs, "zeta": zeta}, seed, pretrain=not resumed)
     curriculum = CurriculumStageCallback(stage, zeta, settings.stage_episodes(stage),
                                          settings.warmup_episodes(stage), state.get("stage_episodes", 0),
                                          state.get("episodes_log"), progress=settings.progress)
@@ -148,8 +154,6 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
     evaluation = TableEvalCallback(curriculum, settings.eval_every, settings.eval_episodes, eval_zeta,
                                    seed=settings.seed,
                                    last=state.get("eval_last", 0), history=state.get("eval_history"))
-    wall_before = float(state.get("wall_seconds", 0.0))
-    started = time.perf_counter()
 
     def snapshot() -> None:
         save_checkpoint(model, folder, {
@@ -190,6 +194,7 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         "initial_parameters": state.get("initial_parameters"), "final_parameters": parameters_digest(model),
         "resumed_at": state.get("resumed_at", []),
         "replay_buffer_size": _buffer_size(model),
+        "demonstrations": state.get("demonstrations"),
         "env_kwargs": env_kwargs,
     }
     write_json(summary_path, _json_safe(summary))
@@ -198,6 +203,33 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
     env.close()
     print(format_summary(summary))
     return summary
+
+
+def add_stage_demonstrations(model: BaseAlgorithm, config: dict[str, Any], env_kwargs: dict[str, Any], seed: int,
+                             pretrain: bool = True) -> dict[str, Any]:
+    """Collect the config's demonstrations in the stage's env, store them in ``model``, pretrain on them.
+
+    The same ``seed`` gives the same episodes, so a resumed stage gets its demonstrations back (and is
+    not pretrained again: its checkpoint holds the pretrained weights). Returns the collection statistics.
+    """
+    from sb3_plume.experiments.demonstrations import DemonstrationSettings, collect_demonstrations
+
+    demo = DemonstrationSettings.from_config(config)
+    if not hasattr(model, "add_demonstrations"):
+        raise ValueError(f"demonstrations need an algorithm with add_demonstrations (rtd3), not {type(model).__name__}")
+    started = time.perf_counter()
+    episodes, stats = collect_demonstrations(demo.method, demo.episodes, seed, env_kwargs, demo.successes_only)
+    model.add_demonstrations(episodes)
+    stats["collect_seconds"] = time.perf_counter() - started
+    if pretrain and demo.pretrain_steps:
+        started = time.perf_counter()
+        model.pretrain_on_demonstrations(demo.pretrain_steps)
+        model.logger.dump(model.num_timesteps)
+        stats["pretrain_seconds"] = time.perf_counter() - started
+    stats["method"], stats["pretrain_steps"] = demo.method, demo.pretrain_steps if pretrain else 0
+    print(f"demonstrations: {stats['kept']} episodes of {demo.method} ({stats['successes']}/{stats['episodes']} "
+          f"found the source), {stats['transitions']} transitions", file=sys.stderr)
+    return stats
 
 
 def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str) -> str:

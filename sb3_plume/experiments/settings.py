@@ -36,6 +36,9 @@ CONFIG_DIR = Path(__file__).resolve().parents[1] / "zoo_configs"
 
 #: rl-zoo3 keys that are not constructor arguments of the algorithm and that this command understands.
 ZOO_KEYS = frozenset({"n_timesteps", "policy", "policy_kwargs", "env_kwargs", "n_envs", "noise_type", "noise_std"})
+#: Keys only ``sb3_plume train`` understands (rl-zoo3 would pass them to the constructor): the expert
+#: episodes of :mod:`sb3_plume.experiments.demonstrations`, for algorithms with ``add_demonstrations``.
+TRAIN_ONLY_KEYS = frozenset({"demonstrations"})
 #: Constructor arguments that the command sets itself and a config must not.
 RESERVED_ARGS = frozenset({"self", "env", "policy", "tensorboard_log", "verbose", "seed", "device",
                            "_init_setup_model", "action_noise", "kwargs", "args"})
@@ -154,8 +157,9 @@ def algorithm_class(algo: str) -> type:
 
 def accepted_keys(algo: str) -> set[str]:
     """Keys a config for ``algo`` may hold: rl-zoo3's own plus the algorithm's constructor arguments."""
-    params = set(inspect.signature(algorithm_class(algo).__init__).parameters) - RESERVED_ARGS
-    return params | ZOO_KEYS
+    cls = algorithm_class(algo)
+    params = set(inspect.signature(cls.__init__).parameters) - RESERVED_ARGS
+    return params | ZOO_KEYS | (TRAIN_ONLY_KEYS if hasattr(cls, "add_demonstrations") else set())
 
 
 def load_hyperparams(path: Path | str, algo: str, env_id: str = PLUME_TRACKING_ID) -> dict[str, Any]:
@@ -181,6 +185,13 @@ def load_hyperparams(path: Path | str, algo: str, env_id: str = PLUME_TRACKING_I
         raise ValueError(f"{path}: missing key 'policy'")
     if ("noise_type" in hyperparams) != ("noise_std" in hyperparams):
         raise ValueError(f"{path}: 'noise_type' and 'noise_std' go together")
+    if "demonstrations" in hyperparams:
+        from sb3_plume.experiments.demonstrations import DemonstrationSettings
+
+        try:
+            DemonstrationSettings.from_config(hyperparams["demonstrations"])
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{path}: {exc}") from exc
     return hyperparams
 
 

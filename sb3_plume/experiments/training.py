@@ -29,7 +29,7 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from sb3_plume.envs import PLUME_TRACKING_ID
-from sb3_plume.experiments.settings import ZOO_KEYS, algorithm_class
+from sb3_plume.experiments.settings import TRAIN_ONLY_KEYS, ZOO_KEYS, algorithm_class
 
 CHECKPOINT_DIR = "checkpoints"
 LATEST = "latest.json"
@@ -110,7 +110,7 @@ def split_hyperparams(hyperparams: dict[str, Any], n_actions: int = 1) -> tuple[
     env_kwargs = dict(hp.pop("env_kwargs", None) or {})
     n_envs = int(hp.pop("n_envs", 1))
     noise_type, noise_std = hp.pop("noise_type", None), hp.pop("noise_std", None)
-    kwargs = {k: v for k, v in hp.items() if k not in ZOO_KEYS}
+    kwargs = {k: v for k, v in hp.items() if k not in ZOO_KEYS | TRAIN_ONLY_KEYS}
     kwargs["policy"] = hp["policy"]
     if isinstance(hp.get("policy_kwargs"), str):
         # The same eval rl-zoo3 does on this key; configs are trusted files, like rl-zoo3's.

@@ -6,11 +6,27 @@ import warnings
 from typing import Any
 
 import numpy as np
+import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.vec_env import VecNormalize
 
 from sb3_plume.recurrent_td3.type_aliases import EpisodicReplayBufferSamples
+
+
+def concat_samples(first: EpisodicReplayBufferSamples,
+                   second: EpisodicReplayBufferSamples) -> EpisodicReplayBufferSamples:
+    """Two batches of (N, L, ·) sequences as one, the shorter padded with zeros (and a zero mask) to the longer."""
+    length = max(first.mask.shape[1], second.mask.shape[1])
+
+    def padded(tensor):
+        missing = length - tensor.shape[1]
+        if missing == 0:
+            return tensor
+        return th.cat([tensor, tensor.new_zeros(tensor.shape[0], missing, *tensor.shape[2:])], dim=1)
+
+    pairs = zip(first, second, strict=True)
+    return EpisodicReplayBufferSamples(*(th.cat([padded(a), padded(b)], dim=0) for a, b in pairs))
 
 
 class EpisodicReplayBuffer(ReplayBuffer):

@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import io
 import pathlib
+from collections.abc import Iterable
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
@@ -19,10 +20,10 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule, TrainFreq, TrainFrequencyUnit
 from stable_baselines3.common.utils import polyak_update
 
-from sb3_plume.recurrent_td3.buffers import EpisodicReplayBuffer
+from sb3_plume.recurrent_td3.buffers import EpisodicReplayBuffer, concat_samples
 from sb3_plume.recurrent_td3.policies import MlpLstmPolicy
 from sb3_plume.recurrent_td3.recurrent_policy import RecurrentTD3Policy
-from sb3_plume.recurrent_td3.type_aliases import EpisodicReplayBufferSamples, TorchRNNStates
+from sb3_plume.recurrent_td3.type_aliases import Demonstration, EpisodicReplayBufferSamples, TorchRNNStates
 
 SelfRecurrentTD3 = TypeVar("SelfRecurrentTD3", bound="RecurrentTD3")
 
@@ -89,6 +90,14 @@ class RecurrentTD3(TD3):
         gradient scaler): mixed precision for the recurrent passes of the update, the bulk of its
         cost. Master weights, optimizer states, the MLP heads, targets and losses stay fp32, and
         acting stays fp32, so a model trained with it saves, loads and predicts as any other
+    :param demonstration_fraction: Share of every batch drawn from the demonstrations stored with
+        :meth:`add_demonstrations` (0: none; RLPD samples half and half, DDPGfD keeps demonstrations in
+        the replay). Without demonstrations stored, batches come from the replay buffer alone
+    :param bc_weight: Weight of a behaviour-cloning term on the demonstration part of each batch (the
+        squared distance between the actor's and the expert's actions), TD3+BC style: with it the Q term
+        of the actor loss is divided by the batch's mean |Q| (so 0.4 is TD3+BC's alpha = 2.5). 0: none
+    :param demonstration_buffer_size: Capacity of the demonstration buffer, in transitions (the oldest
+        demonstrations are overwritten beyond it)
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
@@ -129,6 +138,9 @@ class RecurrentTD3(TD3):
         reward_scale: float = 1.0,
         gradient_steps_per_episode: float | None = None,
         autocast_dtype: str | None = None,
+        demonstration_fraction: float = 0.0,
+        bc_weight: float = 0.0,
+        demonstration_buffer_size: int = 200_000,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -182,6 +194,17 @@ class RecurrentTD3(TD3):
         if autocast_dtype not in AUTOCAST_DTYPES:
             raise ValueError(f"autocast_dtype={autocast_dtype!r} must be one of {list(AUTOCAST_DTYPES)}")
         self.autocast_dtype = autocast_dtype
+        if not (0.0 <= demonstration_fraction <= 1.0):
+            raise ValueError(f"demonstration_fraction={demonstration_fraction!r} must be in [0, 1]")
+        if not (bc_weight >= 0.0):
+            raise ValueError(f"bc_weight={bc_weight!r} must be >= 0")
+        if int(demonstration_buffer_size) != demonstration_buffer_size or demonstration_buffer_size < 1:
+            raise ValueError(f"demonstration_buffer_size={demonstration_buffer_size!r} must be an integer >= 1")
+        self.demonstration_fraction = float(demonstration_fraction)
+        self.bc_weight = float(bc_weight)
+        self.demonstration_buffer_size = int(demonstration_buffer_size)
+        # Expert episodes (add_demonstrations); training data like the replay buffer, so not saved with the model.
+        self.demonstration_buffer: EpisodicReplayBuffer | None = None
         # Episodes counted at the last train() call and the fraction of a gradient step carried over.
         self._episodes_at_last_train: int | None = None
         self._gradient_step_debt = 0.0
@@ -352,13 +375,123 @@ class RecurrentTD3(TD3):
         gradient_steps = self._n_gradient_steps(gradient_steps)
         if gradient_steps == 0:
             return
+        self._run_updates(gradient_steps, lambda: self._sample_batch(batch_size))
+
+    def pretrain_on_demonstrations(self, gradient_steps: int, batch_size: int | None = None) -> None:
+        """
+        Update actor and critics on demonstrations alone, before (or between) ``learn`` calls.
+
+        The updates are the usual ones (critic TD targets, actor loss with the ``bc_weight`` term) on
+        batches drawn only from :meth:`add_demonstrations`' buffer, so the critic learns the expert's
+        values while the actor starts to imitate it (DDPGfD's pre-training; with ``bc_weight=0`` the actor
+        follows the critic alone).
+
+        :param gradient_steps: Number of updates
+        :param batch_size: Sequences per update (default: the model's ``batch_size``)
+        """
+        if self.demonstration_buffer is None or self.demonstration_buffer.n_episodes == 0:
+            raise ValueError("pretrain_on_demonstrations needs demonstrations: call add_demonstrations first")
+        if int(gradient_steps) != gradient_steps or gradient_steps < 0:
+            raise ValueError(f"gradient_steps={gradient_steps!r} must be an integer >= 0")
+        batch_size = self.batch_size if batch_size is None else int(batch_size)
+        self._setup_logger_if_needed()
+
+        def demonstrations_only() -> tuple[EpisodicReplayBufferSamples, th.Tensor]:
+            assert self.demonstration_buffer is not None
+            data = self.demonstration_buffer.sample(batch_size, env=self._vec_normalize_env)
+            return data, th.ones(batch_size, device=self.device)
+
+        self._run_updates(int(gradient_steps), demonstrations_only)
+
+    def _setup_logger_if_needed(self) -> None:
+        # Before the first learn() the model has no logger yet. A silent one, set without marking it
+        # custom, so learn() still builds its own (TensorBoard included) as usual.
+        if not hasattr(self, "_logger"):
+            from stable_baselines3.common.logger import configure
+
+            self._logger = configure(None, [""])
+
+    def add_demonstrations(self, demonstrations: Iterable[Demonstration]) -> int:
+        """
+        Store expert episodes for ``demonstration_fraction`` and ``bc_weight`` (and
+        :meth:`pretrain_on_demonstrations`), in a buffer of their own beside the replay buffer.
+
+        They are replayed exactly as collected episodes are (windows, burn-in, mirroring), from their
+        first stored step with a zero memory. Not saved with the model: add them again after ``load``.
+
+        :param demonstrations: :class:`~sb3_plume.recurrent_td3.type_aliases.Demonstration` episodes, with
+            actions in the env's units (they are scaled to [-1, 1] as the replay buffer stores them)
+        :return: Number of transitions stored
+        """
+        if self.demonstration_buffer is None:
+            kwargs = {k: v for k, v in self.replay_buffer_kwargs.items() if k != "handle_timeout_termination"}
+            self.demonstration_buffer = EpisodicReplayBuffer(
+                self.demonstration_buffer_size, self.observation_space, self.action_space, device=self.device,
+                n_envs=1, **kwargs)
+        assert isinstance(self.action_space, spaces.Box)
+        obs_shape, action_shape = self.observation_space.shape, self.action_space.shape
+        low, high = self.action_space.low, self.action_space.high
+        stored = 0
+        for k, demo in enumerate(demonstrations):
+            observations = np.asarray(demo.observations, dtype=np.float32)
+            actions = np.asarray(demo.actions, dtype=np.float32).reshape(-1, *action_shape)
+            rewards = np.asarray(demo.rewards, dtype=np.float32).reshape(-1)
+            steps = len(actions)
+            if steps < 1 or observations.shape != (steps + 1, *obs_shape) or rewards.shape != (steps,):
+                raise ValueError(
+                    f"demonstration {k}: needs T >= 1 actions {action_shape}, T + 1 observations {obs_shape} and T "
+                    f"rewards; got {actions.shape[0]} actions, observations {observations.shape}, rewards "
+                    f"{rewards.shape}")
+            if not (np.all(np.isfinite(observations)) and np.all(np.isfinite(rewards))):
+                raise ValueError(f"demonstration {k}: observations and rewards must be finite")
+            if not np.all((actions >= low) & (actions <= high)):
+                raise ValueError(f"demonstration {k}: actions must lie in the action space [{low}, {high}], got "
+                                 f"[{actions.min()}, {actions.max()}]")
+            if steps > self.demonstration_buffer.buffer_size:
+                raise ValueError(f"demonstration {k} has {steps} steps, more than demonstration_buffer_size="
+                                 f"{self.demonstration_buffer_size}")
+            scaled = self.policy.scale_action(actions)
+            for t in range(steps):
+                last = t == steps - 1
+                done = last and (demo.terminated or demo.truncated)
+                self.demonstration_buffer.add(
+                    observations[t][None], observations[t + 1][None], scaled[t][None], rewards[t:t + 1],
+                    np.array([done]), [{"TimeLimit.truncated": bool(last and demo.truncated and not demo.terminated)}])
+            if not (demo.terminated or demo.truncated):
+                self.demonstration_buffer.truncate_last_trajectory()
+            stored += steps
+        return stored
+
+    def _sample_batch(self, batch_size: int) -> tuple[EpisodicReplayBufferSamples, th.Tensor | None]:
+        """A batch from the replay buffer, with its ``demonstration_fraction`` share from the demonstrations.
+
+        :return: the batch and a (N,) 0/1 tensor marking demonstration sequences (None: no demonstrations)
+        """
+        demo_buffer = self.demonstration_buffer
+        n_demo = 0
+        if demo_buffer is not None and demo_buffer.n_episodes > 0:
+            n_demo = int(round(batch_size * self.demonstration_fraction))
+        if n_demo == 0:
+            return self.replay_buffer.sample(batch_size, env=self._vec_normalize_env), None
+        assert demo_buffer is not None
+        demo = demo_buffer.sample(n_demo, env=self._vec_normalize_env)
+        is_demo = th.ones(batch_size, device=self.device)
+        if n_demo == batch_size:
+            return demo, is_demo
+        is_demo[: batch_size - n_demo] = 0
+        online = self.replay_buffer.sample(batch_size - n_demo, env=self._vec_normalize_env)
+        return concat_samples(online, demo), is_demo
+
+    def _run_updates(self, gradient_steps: int, sample) -> None:
+        """``gradient_steps`` TD3 updates on batches from ``sample()`` -> (batch, demonstration marks or None)."""
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
 
-        actor_losses, critic_losses, critic_norms, actor_norms, pre_action_sizes = [], [], [], [], []
+        actor_losses, critic_losses, critic_norms, actor_norms, pre_action_sizes, bc_losses = [], [], [], [], [], []
         for _ in range(gradient_steps):
             self._n_updates += 1
-            data = self._time_major(self.replay_buffer.sample(batch_size, env=self._vec_normalize_env))
+            batch, is_demo = sample()
+            data = self._time_major(batch)
             # Losses are averaged over loss steps only; padding and burn-in contribute nothing.
             n_real_steps = data.mask.sum()
             target_q = self._critic_targets(data)
@@ -391,6 +524,15 @@ class RecurrentTD3(TD3):
                 q1 = self.critic.q1_forward(data.observations, actions, q1_memory)
                 self.critic.requires_grad_(True)
                 actor_loss = -(q1 * data.mask).sum() / n_real_steps
+                if self.bc_weight > 0 and is_demo is not None:
+                    # TD3+BC: the Q term in units of the batch's mean |Q|, so bc_weight means the same at any
+                    # reward scale; the cloning term only on the expert's loss steps.
+                    q_scale = ((q1.abs() * data.mask).sum() / n_real_steps).detach().clamp(min=1e-6)
+                    demo_mask = data.mask * is_demo[None, :]
+                    squared_error = ((actions - data.actions) ** 2).sum(dim=-1)
+                    bc_loss = (squared_error * demo_mask).sum() / demo_mask.sum().clamp(min=1)
+                    actor_loss = actor_loss / q_scale + self.bc_weight * bc_loss
+                    bc_losses.append(bc_loss.item())
                 if self.actor_regularization > 0:
                     # Keeps the actor off the flat ends of its tanh, where its gradient vanishes for good.
                     penalty = ((pre_actions**2).sum(dim=-1) * data.mask).sum() / n_real_steps
@@ -405,12 +547,15 @@ class RecurrentTD3(TD3):
                 self._grad_scaler.update()
 
         self.logger.record("train/n_updates", self._n_updates, exclude="tensorboard")
-        self.logger.record("train/critic_loss", np.mean(critic_losses))
-        self.logger.record("train/critic_grad_norm", np.mean(critic_norms))
+        if critic_losses:
+            self.logger.record("train/critic_loss", np.mean(critic_losses))
+            self.logger.record("train/critic_grad_norm", np.mean(critic_norms))
         if actor_losses:
             self.logger.record("train/actor_loss", np.mean(actor_losses))
             self.logger.record("train/actor_grad_norm", np.mean(actor_norms))
             self.logger.record("train/actor_pre_tanh_abs", np.mean(pre_action_sizes))
+        if bc_losses:
+            self.logger.record("train/bc_loss", np.mean(bc_losses))
 
     # --- saving --------------------------------------------------------------------------------
 
@@ -452,4 +597,5 @@ class RecurrentTD3(TD3):
 
     def _excluded_save_params(self) -> list[str]:
         # The live memory belongs to the running episodes, not to the model (as in sb3-contrib).
-        return [*super()._excluded_save_params(), "_last_rnn_states", "_grad_scaler"]
+        # Demonstrations are training data, like the replay buffer (SB3 excludes that too).
+        return [*super()._excluded_save_params(), "_last_rnn_states", "_grad_scaler", "demonstration_buffer"]

@@ -265,6 +265,35 @@ def test_detection_reward_is_configurable_and_validated():
         PlumeTrackingEnv(detection_reward=-1.0)
 
 
+@pytest.mark.parametrize("policy", ["random", "straight"])
+def test_distance_shaping_adds_the_same_discounted_return_to_every_episode(policy):
+    """Potential-based shaping telescopes: discounted shaped minus plain return = k * start distance."""
+    gamma, k = 0.95, 0.2
+    rng = np.random.default_rng(0)
+    for seed in range(3):
+        returns, starts = [], []
+        actions = rng.uniform(-1, 1, 400) if policy == "random" else np.zeros(400)  # the same episode twice
+        for shaping in (0.0, k):
+            env = PlumeTrackingEnv(detection_reward=0.1, distance_shaping=shaping, shaping_gamma=gamma)
+            _, info = env.reset(seed=seed)
+            starts.append(info["distance_to_source"])
+            total, t, done = 0.0, 0, False
+            while not done:
+                _, reward, terminated, truncated, info = env.step(actions[t:t + 1])
+                total += gamma**t * reward
+                t, done = t + 1, terminated or truncated
+            returns.append(total)
+        assert starts[0] == starts[1]
+        assert returns[1] - returns[0] == pytest.approx(k * starts[0], rel=1e-9, abs=1e-9)
+
+
+def test_distance_shaping_settings_are_validated():
+    with pytest.raises(ValueError, match=r"distance_shaping=-0.1 is outside the accepted range \[0, 1000\]"):
+        PlumeTrackingEnv(distance_shaping=-0.1)
+    with pytest.raises(ValueError, match=r"shaping_gamma=1.5 is outside the accepted range \(0, 1\]"):
+        PlumeTrackingEnv(distance_shaping=0.1, shaping_gamma=1.5)
+
+
 def test_zeta_and_wind_direction_randomization_per_reset():
     """``zeta_range`` / ``wind_angle_range`` draw a turbulence and a turned mean wind at every reset."""
     env = gym.make("sb3_plume/PlumeTracking-v0", zeta_range=[2.0, 6.0], wind_angle_range=(-45.0, 45.0),

@@ -52,6 +52,9 @@ class PlumeTrackingEnv(gym.Env):
     The paper's eq. 4: +1 for a step that ends above the detection threshold, 0 below it, +100 when
     the source is found, -100 when the robot leaves the area or runs out of time. ``detection_reward``
     changes the +1 (a training choice: the evaluation counts successes and search times only).
+    ``distance_shaping`` = k adds potential-based shaping, ``shaping_gamma`` * Phi(after) - Phi(before)
+    with Phi = -k * (distance to the source in m) and Phi = 0 at the end of an episode: a policy-invariant
+    dense reward for training (it sums to k * start distance over every episode).
 
     ## Starting State
 
@@ -100,7 +103,7 @@ class PlumeTrackingEnv(gym.Env):
 
     - v0: initial version (F02 model, coloured boundary noise with gain 0.2 zeta^1.5, threshold 100).
       Later additions are opt-in keywords whose defaults keep v0's behaviour: ``detection_reward``
-      (default 1, the paper) and ``random_source`` (default False).
+      (default 1, the paper), ``random_source`` (default False) and ``distance_shaping`` (default 0).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}

@@ -51,6 +51,13 @@ class TaskConfig:
         gamma, staying in the plume is worth about detection_reward / (1 - gamma) and reaching the
         source k steps away 100 gamma^k, so a large detection reward makes circling in the plume beat
         homing in; evaluation counts successes and search times, never this reward
+    :param distance_shaping: k (reward per metre): potential-based shaping (Ng, Harada & Russell 1999) with
+        the potential Phi = -k * (distance to the source, m) and Phi = 0 at episode end, i.e. every step
+        adds shaping_gamma * Phi(after) - Phi(before). Over an episode the added rewards telescope to
+        k * (start distance), the same for every policy, so with ``shaping_gamma`` equal to the agent's
+        discount the best policy is unchanged, while moving toward the source pays off at once. Training
+        only: it reads the source position, which the observation never holds. 0 (default): the paper
+    :param shaping_gamma: the discount in the shaping term; set it to the agent's gamma
     :param random_source: draw the source uniformly in the area, ``source_margin`` m inside the walls, at
         every reset without a ``source`` option (the evaluation's random-source rule); False keeps the
         configured source (the paper)
@@ -80,6 +87,8 @@ class TaskConfig:
     start_margin: float = 5.0
     min_start_distance: float = 10.0
     detection_reward: float = REWARD_DETECTION
+    distance_shaping: float = 0.0
+    shaping_gamma: float = 1.0
     random_source: bool = False
     source_margin: float = 5.0
     zeta_range: tuple[float, float] | None = None
@@ -109,9 +118,12 @@ class TaskConfig:
                 raise ValueError(f"{name}={value!r} is outside the accepted range ({low}, {high}]")
         for name, value in (("wind_noise_std", self.wind_noise_std), ("start_margin", self.start_margin),
                             ("min_start_distance", self.min_start_distance), ("source_margin", self.source_margin),
-                            ("detection_reward", self.detection_reward)):
+                            ("detection_reward", self.detection_reward),
+                            ("distance_shaping", self.distance_shaping)):
             if not (math.isfinite(value) and 0.0 <= value <= 1e3):
                 raise ValueError(f"{name}={value!r} is outside the accepted range [0, 1000]")
+        if not (math.isfinite(self.shaping_gamma) and 0.0 < self.shaping_gamma <= 1.0):
+            raise ValueError(f"shaping_gamma={self.shaping_gamma!r} is outside the accepted range (0, 1]")
         if self.sensor_time_constant is not None and not (
             math.isfinite(self.sensor_time_constant) and 0.0 < self.sensor_time_constant <= 1e3
         ):
@@ -256,6 +268,7 @@ class PlumeTask:
         if not np.all(np.isfinite(a)):
             raise ValueError(f"actions={a.tolist()!r} must be finite numbers in [-1, 1]")
         a = np.clip(a, -1.0, 1.0)
+        distance_before = self._distance_to_source(ids)
         # Positive action = clockwise turn (the paper's convention).
         self._move(ids, self.heading[ids] - a * self.task.max_turn)
         found = self._at_source(ids)
@@ -268,6 +281,11 @@ class PlumeTask:
             terminated, truncated = found | outside | timeout, np.zeros(ids.size, dtype=bool)
         else:
             terminated, truncated = found | outside, timeout
+        k = self.task.distance_shaping
+        if k > 0:
+            # Phi = -k d, and Phi = 0 after a terminal step (a truncated episode bootstraps from Phi(after)).
+            potential_after = np.where(terminated, 0.0, -k * self._distance_to_source(ids))
+            reward = reward + self.task.shaping_gamma * potential_after + k * distance_before
         return reward, terminated, truncated, found
 
     def _move(self, ids: np.ndarray, new_heading: np.ndarray) -> None:
@@ -296,9 +314,12 @@ class PlumeTask:
             measured = wind + np.stack([self._rngs[i].normal(0.0, task.wind_noise_std, 2) for i in ids])
         self.measured_wind[ids] = np.clip(measured, -task.wind_obs_max, task.wind_obs_max)
 
+    def _distance_to_source(self, ids: np.ndarray) -> np.ndarray:
+        """Distance (m) from each robot of ``ids`` to its source."""
+        return np.hypot(self.x[ids] - self.sim.source[ids, 0], self.y[ids] - self.sim.source[ids, 1])
+
     def _at_source(self, ids: np.ndarray) -> np.ndarray:
-        d = np.hypot(self.x[ids] - self.sim.source[ids, 0], self.y[ids] - self.sim.source[ids, 1])
-        return d < self.task.success_radius
+        return self._distance_to_source(ids) < self.task.success_radius
 
     def _inside(self, ids: np.ndarray) -> np.ndarray:
         (x0, x1), (y0, y1) = self.plume_config.x_range, self.plume_config.y_range

@@ -294,6 +294,24 @@ def test_distance_shaping_settings_are_validated():
         PlumeTrackingEnv(distance_shaping=0.1, shaping_gamma=1.5)
 
 
+def test_observe_position_appends_the_scaled_position():
+    env = PlumeTrackingEnv(observe_position=True)
+    assert env.observation_space.shape == (7,)
+    gym_check_env(env, skip_render_check=True)
+    obs, info = env.reset(seed=1)
+    for _ in range(20):
+        x, y = info["position"]
+        np.testing.assert_allclose(obs[5:], [(x - 50.0) / 50.0, y / 50.0], rtol=1e-5, atol=1e-6)
+        obs, _, terminated, truncated, info = env.step(np.array([0.3]))
+        assert env.observation_space.contains(obs)
+        if terminated or truncated:
+            break
+    # The first five components are the paper's.
+    obs5, _ = PlumeTrackingEnv().reset(seed=1)
+    obs7, _ = PlumeTrackingEnv(observe_position=True).reset(seed=1)
+    np.testing.assert_array_equal(obs5, obs7[:5])
+
+
 def test_zeta_and_wind_direction_randomization_per_reset():
     """``zeta_range`` / ``wind_angle_range`` draw a turbulence and a turned mean wind at every reset."""
     env = gym.make("sb3_plume/PlumeTracking-v0", zeta_range=[2.0, 6.0], wind_angle_range=(-45.0, 45.0),

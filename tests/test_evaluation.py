@@ -96,6 +96,21 @@ def test_recurrent_predict_gets_state_and_episode_start():
     assert recorder.calls[1][0] == (1,)                               # then threaded through
 
 
+def test_a_model_trained_with_the_position_observation_gets_it_in_every_trial(tmp_path):
+    from stable_baselines3 import TD3
+
+    from sb3_plume.envs import PlumeTrackingEnv
+
+    path = tmp_path / "td3_position.zip"
+    TD3("MlpPolicy", PlumeTrackingEnv(observe_position=True), policy_kwargs={"net_arch": [8]}, seed=0,
+        device="cpu").save(path)
+    for workers in (1, 2):
+        result = evaluate(PolicySpec("td3", model_path=str(path)),
+                          EvaluationConfig(**dict(QUICK, episodes=2, max_seconds=60.0, workers=workers)))
+        assert len(result.trials) == 2
+    assert ModelPolicy(TD3.load(path)).env_kwargs == {"observe_position": True}
+
+
 def test_json_schema(tmp_path):
     result = evaluate(PolicySpec("moth"), EvaluationConfig(workers=1, **dict(QUICK, episodes=2, max_seconds=30.0)))
     data = json.loads(json.dumps(result.to_dict()))

@@ -46,6 +46,11 @@ class PlumeTrackingEnv(gym.Env):
     | 2 | ux, measured wind | -wind_obs_max | wind_obs_max | m/s |
     | 3 | uy, measured wind | -wind_obs_max | wind_obs_max | m/s |
     | 4 | delta, time since the last detection / delta_max, 1 before any detection | 0 | 1 | - |
+    | 5 | only with ``observe_position=True``: (x - x_centre) / half the area's width | -1 | 1 | - |
+    | 6 | only with ``observe_position=True``: (y - y_centre) / half the area's height | -1 | 1 | - |
+
+    ``observe_position=True`` (not the paper: its robot has a positioning sensor that eq. 2 leaves out) makes
+    it ``Box((7,), float32)``.
 
     ## Rewards
 
@@ -103,7 +108,8 @@ class PlumeTrackingEnv(gym.Env):
 
     - v0: initial version (F02 model, coloured boundary noise with gain 0.2 zeta^1.5, threshold 100).
       Later additions are opt-in keywords whose defaults keep v0's behaviour: ``detection_reward``
-      (default 1, the paper), ``random_source`` (default False) and ``distance_shaping`` (default 0).
+      (default 1, the paper), ``random_source`` (default False), ``distance_shaping`` (default 0) and
+      ``observe_position`` (default False).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -138,10 +144,11 @@ class PlumeTrackingEnv(gym.Env):
         self.task = PlumeTask(plume, task, n=1)
         self.render_mode = render_mode
         v, w = task.speed, task.wind_obs_max
-        self.observation_space = spaces.Box(
-            low=np.array([-v, -v, -w, -w, 0.0], dtype=np.float32),
-            high=np.array([v, v, w, w, 1.0], dtype=np.float32), dtype=np.float32,
-        )
+        low, high = [-v, -v, -w, -w, 0.0], [v, v, w, w, 1.0]
+        if task.observe_position:
+            low, high = low + [-1.0, -1.0], high + [1.0, 1.0]
+        self.observation_space = spaces.Box(low=np.array(low, dtype=np.float32), high=np.array(high, dtype=np.float32),
+                                            dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self._ids = np.array([0])
         self._renderer = None

@@ -24,6 +24,8 @@ REWARD_FOUND = 100.0
 REWARD_FAILURE = -100.0
 
 RESET_OPTION_KEYS = frozenset({"start", "source", "heading"})
+#: Observation size with ``observe_position`` (eq. 2's five components and the scaled position).
+OBSERVATION_SIZE_WITH_POSITION = 7
 
 
 @dataclass(frozen=True)
@@ -58,6 +60,9 @@ class TaskConfig:
         discount the best policy is unchanged, while moving toward the source pays off at once. Training
         only: it reads the source position, which the observation never holds. 0 (default): the paper
     :param shaping_gamma: the discount in the shaping term; set it to the agent's gamma
+    :param observe_position: append the robot's position to the observation, scaled to [-1, 1] across the
+        area ((x - x_centre) / half width, (y - y_centre) / half height): the paper's robot has a positioning
+        sensor, but its eq. 2 leaves the position out. False (default): the paper's five components
     :param random_source: draw the source uniformly in the area, ``source_margin`` m inside the walls, at
         every reset without a ``source`` option (the evaluation's random-source rule); False keeps the
         configured source (the paper)
@@ -89,6 +94,7 @@ class TaskConfig:
     detection_reward: float = REWARD_DETECTION
     distance_shaping: float = 0.0
     shaping_gamma: float = 1.0
+    observe_position: bool = False
     random_source: bool = False
     source_margin: float = 5.0
     zeta_range: tuple[float, float] | None = None
@@ -335,16 +341,19 @@ class PlumeTask:
         """o = (vx, vy, ux, uy, delta) of the paper's eq. 2, float32, one row per robot.
 
         (vx, vy) = v (cos psi, sin psi) in m/s; (ux, uy) the measured wind in m/s; delta normalised to
-        [0, 1] by ``delta_max``.
+        [0, 1] by ``delta_max``; with ``observe_position`` also the position scaled to [-1, 1] (dimensionless).
         """
         ids = np.arange(self.n) if ids is None else ids
         v = self.task.speed
         delta = np.minimum(self.time_since_detection(ids), self.task.delta_max) / self.task.delta_max
-        obs = np.stack(
-            [v * np.cos(self.heading[ids]), v * np.sin(self.heading[ids]),
-             self.measured_wind[ids, 0], self.measured_wind[ids, 1], delta], axis=1,
-        )
-        return obs.astype(np.float32)
+        columns = [v * np.cos(self.heading[ids]), v * np.sin(self.heading[ids]),
+                   self.measured_wind[ids, 0], self.measured_wind[ids, 1], delta]
+        if self.task.observe_position:
+            (x0, x1), (y0, y1) = self.plume_config.x_range, self.plume_config.y_range
+            # Clipped: a robot that has just left the area reads the wall it crossed.
+            columns += [np.clip((self.x[ids] - 0.5 * (x0 + x1)) / (0.5 * (x1 - x0)), -1.0, 1.0),
+                        np.clip((self.y[ids] - 0.5 * (y0 + y1)) / (0.5 * (y1 - y0)), -1.0, 1.0)]
+        return np.stack(columns, axis=1).astype(np.float32)
 
     def info(self, i: int) -> dict[str, Any]:
         """What the baselines and the evaluation need; navigators must not read ``source``."""

@@ -152,12 +152,17 @@ def trial_seeds(seed: int, episodes: int) -> list[int]:
     return [int(child.generate_state(1)[0]) for child in np.random.SeedSequence(int(seed)).spawn(episodes)]
 
 
-def make_env(config: EvaluationConfig, zigzag_presearch: bool):
-    """The env one worker reuses for all its trials (the raw env: no wrappers are needed here)."""
+def make_env(config: EvaluationConfig, policy: Policy):
+    """The env one worker reuses for all its trials (the raw env: no wrappers are needed here).
+
+    The policy decides the pre-search and the observation it reads (``Policy.env_kwargs``, e.g. a model
+    trained with ``observe_position``); everything else comes from the protocol.
+    """
     from sb3_plume.envs import PlumeTrackingEnv
 
+    kwargs = {**config.env_kwargs, **getattr(policy, "env_kwargs", {})}
     return PlumeTrackingEnv(zeta=config.zeta, mean_wind=config.mean_wind, max_episode_seconds=config.max_seconds,
-                            zigzag_presearch=zigzag_presearch, **config.env_kwargs)
+                            zigzag_presearch=policy.zigzag_presearch, **kwargs)
 
 
 def trial_positions(config: EvaluationConfig, seed: int) -> tuple[tuple[float, float] | None, tuple[float, float]]:
@@ -216,7 +221,7 @@ def _init_worker(spec: PolicySpec, config: EvaluationConfig) -> None:
     # A failing initializer makes Pool respawn workers forever: keep the error and raise it in a task.
     try:
         policy = spec.build()
-        _WORKER.update(policy=policy, env=make_env(config, policy.zigzag_presearch), config=config)
+        _WORKER.update(policy=policy, env=make_env(config, policy), config=config)
     except Exception as exc:  # noqa: BLE001 - re-raised in the parent by _run_in_worker
         _WORKER["error"] = exc
 
@@ -250,7 +255,7 @@ def evaluate(spec: PolicySpec | Policy, config: EvaluationConfig, method: str | 
     records: list[TrialRecord] = []
     if workers == 1:
         policy = spec.build() if isinstance(spec, PolicySpec) else spec
-        env = make_env(config, policy.zigzag_presearch)
+        env = make_env(config, policy)
         for index, seed in jobs:
             records.append(run_trial(env, policy, config, index, seed))
             bar.update()

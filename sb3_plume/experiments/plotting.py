@@ -28,7 +28,7 @@ def plot_trajectories(spec: PolicySpec, config: EvaluationConfig, out: str | Pat
 
     config.validate()
     policy = spec.build()
-    env = make_env(config, policy.zigzag_presearch)
+    env = make_env(config, policy)
     n = config.episodes
     cols = min(columns, n)
     rows = math.ceil(n / cols)

@@ -30,6 +30,7 @@ class Policy(Protocol):
     #: Whether the env should zigzag until the first detection inside ``reset`` (the paper's protocol
     #: for learned policies); navigators run their own find-plume behaviour and see every step.
     zigzag_presearch: bool
+    #: Optional attribute ``env_kwargs``: env keywords the policy needs (its observation), added to the protocol's.
 
     def reset(self, obs: np.ndarray, info: dict[str, Any]) -> None:
         """Start an episode."""
@@ -71,6 +72,11 @@ class ModelPolicy:
     def __init__(self, model) -> None:
         self.model = model
         self.recurrent = "state" in inspect.signature(model.predict).parameters
+        # A model trained on the observation with the robot's position (7 components) needs it at test time.
+        from sb3_plume.envs.task import OBSERVATION_SIZE_WITH_POSITION
+
+        shape = getattr(getattr(model, "observation_space", None), "shape", None)
+        self.env_kwargs = {"observe_position": True} if shape == (OBSERVATION_SIZE_WITH_POSITION,) else {}
         self._state = None
         self._episode_start = np.ones(1, dtype=bool)
 

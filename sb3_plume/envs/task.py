@@ -274,10 +274,12 @@ class PlumeTask:
         if not np.all(np.isfinite(a)):
             raise ValueError(f"actions={a.tolist()!r} must be finite numbers in [-1, 1]")
         a = np.clip(a, -1.0, 1.0)
-        distance_before = self._distance_to_source(ids)
+        k = self.task.distance_shaping
+        distance_before = self._distance_to_source(ids) if k > 0 else None  # only the shaping needs it
         # Positive action = clockwise turn (the paper's convention).
         self._move(ids, self.heading[ids] - a * self.task.max_turn)
-        found = self._at_source(ids)
+        distance_after = self._distance_to_source(ids)
+        found = distance_after < self.task.success_radius
         outside = ~self._inside(ids)
         timeout = (self.time[ids] >= self.task.max_episode_seconds - 1e-9) & ~found & ~outside
         reward = np.where(self.detected[ids], self.task.detection_reward, 0.0)
@@ -287,10 +289,9 @@ class PlumeTask:
             terminated, truncated = found | outside | timeout, np.zeros(ids.size, dtype=bool)
         else:
             terminated, truncated = found | outside, timeout
-        k = self.task.distance_shaping
-        if k > 0:
+        if distance_before is not None:
             # Phi = -k d, and Phi = 0 after a terminal step (a truncated episode bootstraps from Phi(after)).
-            potential_after = np.where(terminated, 0.0, -k * self._distance_to_source(ids))
+            potential_after = np.where(terminated, 0.0, -k * distance_after)
             reward = reward + self.task.shaping_gamma * potential_after + k * distance_before
         return reward, terminated, truncated, found
 

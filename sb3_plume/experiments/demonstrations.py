@@ -32,7 +32,8 @@ class DemonstrationSettings:
     """The ``demonstrations`` key of a config.
 
     :param method: hand-coded navigator (one of ``NAVIGATOR_METHODS``; surge-cast's upwind surges and
-        growing casts are a function of the observation the agent gets, so it can be imitated exactly)
+        growing casts are a function of the observation the agent gets, so a policy can represent them;
+        cloning them from episodes alone did not reproduce them on the Table protocol, docs/training.md)
     :param episodes: episodes collected at the start of every stage
     :param pretrain_steps: updates on demonstrations alone before the stage's first episode
         (:meth:`~sb3_plume.recurrent_td3.RecurrentTD3.pretrain_on_demonstrations`)

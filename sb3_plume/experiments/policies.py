@@ -16,6 +16,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from sb3_plume import pretrained
+from sb3_plume.envs.task import OBSERVATION_SIZE_WITH_POSITION
 
 #: Hand-coded navigators by CLI name.
 NAVIGATOR_METHODS = ("moth", "surge-cast", "bayesian", "infotaxis", "zigzag")
@@ -73,8 +74,6 @@ class ModelPolicy:
         self.model = model
         self.recurrent = "state" in inspect.signature(model.predict).parameters
         # A model trained on the observation with the robot's position (7 components) needs it at test time.
-        from sb3_plume.envs.task import OBSERVATION_SIZE_WITH_POSITION
-
         shape = getattr(getattr(model, "observation_space", None), "shape", None)
         self.env_kwargs = {"observe_position": True} if shape == (OBSERVATION_SIZE_WITH_POSITION,) else {}
         self._state = None

@@ -424,10 +424,10 @@ class RecurrentTD3(TD3):
         :return: Number of transitions stored
         """
         if self.demonstration_buffer is None:
-            kwargs = {k: v for k, v in self.replay_buffer_kwargs.items() if k != "handle_timeout_termination"}
+            # The replay buffer's settings (windows, burn-in, mirroring, timeouts), so both replay alike.
             self.demonstration_buffer = EpisodicReplayBuffer(
                 self.demonstration_buffer_size, self.observation_space, self.action_space, device=self.device,
-                n_envs=1, **kwargs)
+                n_envs=1, **self.replay_buffer_kwargs)
         assert isinstance(self.action_space, spaces.Box)
         obs_shape, action_shape = self.observation_space.shape, self.action_space.shape
         low, high = self.action_space.low, self.action_space.high

@@ -4,7 +4,7 @@
 # pre-search are the agent's own); the model is pretrained on them for 1000 updates (critic TD targets,
 # actor cloning surge-cast), and then a quarter of every batch comes from them with a behaviour-cloning
 # term on that quarter (TD3+BC's normalised actor loss). Surge-cast's surges and casts are a function of
-# the agent's observation (wind, heading, non-detection time delta), so it can be imitated exactly; RL is
+# the agent's observation (wind, heading, non-detection time delta), so a policy can represent it; RL is
 # left to improve on it. `sb3_plume train` only (rl-zoo3 has no demonstrations).
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps

@@ -1,0 +1,206 @@
+"""DAgger for RecurrentTD3's actor: a hand-coded navigator labels the states the agent itself visits.
+
+Cloning a navigator from its own episodes (:mod:`sb3_plume.experiments.demonstrations`) copies it on the
+states it visits, but a copy's small errors take it to states the navigator never visited, where it
+was never taught (the compounding error of behaviour cloning; docs/training.md, session 5: cloned
+surge-cast finds the source 91/100 times at zeta 2 on the Table and 61/100 at zeta 5, surge-cast 100
+and 94). DAgger (Ross, Gordon & Bagnell 2011) closes that gap: roll out the current policy, ask the
+expert what it would have done at every step of those rollouts, add the labelled steps to one growing
+dataset and fit the policy to all of it, again and again.
+
+A navigator can label any trajectory because its state is a function of what the robot sensed (``info``
+without the source, the same stream the evaluation feeds it): it *shadows* the agent's episode, updating
+its surge and cast timers from the agent's detections, and its action at each step is the label. At
+each step the executed action is the expert's with probability ``expert_probability`` (DAgger's beta)
+and the agent's otherwise; the agent's memory always advances with the executed action, as it would at
+test time.
+
+The fit is supervised (mean squared error between the actor's tanh output and the label, masked to
+the real steps of whole zero-padded episodes, so memory starts from an empty history exactly as in
+``predict``); critics are not touched. :func:`dagger` alternates rollouts and fits.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch as th
+
+#: Env index of the DAgger rollouts' reset seeds (training envs use 0 … n_envs - 1, demonstrations 1000).
+DAGGER_ENV_INDEX = 2000
+
+
+@dataclass(frozen=True)
+class RelabelledEpisode:
+    """One rollout with the expert's labels. Actions and labels are scaled to [-1, 1] like the actor's output.
+
+    :param observations: (T + 1, obs_dim) observations o_0 … o_T
+    :param actions: (T, action_dim) executed actions (what the agent's memory read)
+    :param labels: (T, action_dim) the expert's action at each step
+    :param success: the episode ended at the source
+    """
+
+    observations: np.ndarray
+    actions: np.ndarray
+    labels: np.ndarray
+    success: bool
+
+
+def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert_probability: float,
+                       rng: np.random.Generator) -> list[RelabelledEpisode]:
+    """One episode per reset seed, acting with the expert's action with probability ``expert_probability``
+    per step and the model's otherwise, every step labelled by the expert.
+
+    :param model: a RecurrentTD3 (or RDPG) model; its actor acts deterministically
+    :param expert: an object with ``reset(obs, info)`` and ``act(obs, info) -> env action`` (a
+        :class:`~sb3_plume.experiments.policies.NavigatorPolicy`), called at every step so its state
+        follows the executed trajectory
+    :param env: a single Gymnasium env with the model's spaces
+    """
+    if not (0.0 <= expert_probability <= 1.0):
+        raise ValueError(f"expert_probability={expert_probability!r} must be in [0, 1]")
+    policy = model.policy
+    policy.set_training_mode(False)
+    episodes = []
+    for seed in seeds:
+        obs, info = env.reset(seed=int(seed))
+        expert.reset(obs, info)
+        states = policy.initial_state(1)
+        observations, actions, labels = [obs], [], []
+        terminated = truncated = False
+        while not (terminated or truncated):
+            label = policy.scale_action(np.asarray(expert.act(obs, info), dtype=np.float32).reshape(1, -1))
+            obs_tensor = policy.flatten_obs(th.as_tensor(np.asarray(obs)[None], device=policy.device))
+            with th.no_grad():
+                if rng.random() < expert_probability:
+                    executed = th.as_tensor(label, dtype=th.float32, device=policy.device)
+                else:
+                    executed = policy.act(obs_tensor, states)
+                states = policy.advance(obs_tensor, executed, states)
+            executed_np = executed.cpu().numpy().reshape(1, -1)
+            obs, _, terminated, truncated, info = env.step(policy.unscale_action(executed_np)[0])
+            observations.append(obs)
+            actions.append(executed_np[0])
+            labels.append(label[0])
+        episodes.append(RelabelledEpisode(np.asarray(observations, dtype=np.float32),
+                                          np.asarray(actions, dtype=np.float32), np.asarray(labels, dtype=np.float32),
+                                          bool(info.get("is_success", False))))
+    return episodes
+
+
+def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int, batch_size: int = 32,
+              rng: np.random.Generator | None = None) -> float:
+    """``gradient_steps`` supervised steps of the actor (and a copy into its target) on ``episodes``.
+
+    Each step draws ``batch_size`` whole episodes uniformly, zero-pads them to the longest, runs the actor's
+    memory over the executed (observation, action) history and regresses its output on the labels.
+
+    :return: mean loss over the last tenth of the steps (NaN for 0 steps)
+    """
+    if not episodes:
+        raise ValueError("fit_actor needs at least one episode")
+    if int(gradient_steps) != gradient_steps or gradient_steps < 0:
+        raise ValueError(f"gradient_steps={gradient_steps!r} must be an integer >= 0")
+    rng = np.random.default_rng() if rng is None else rng
+    device = model.device
+    lengths = np.array([len(e.actions) for e in episodes])
+    n, longest = len(episodes), int(lengths.max())
+    obs_dim, action_dim = episodes[0].observations.shape[1], episodes[0].actions.shape[1]
+    # One padded copy of the dataset, (n, L, ·): a batch is then a gather, not a Python loop.
+    observations = np.zeros((n, longest, obs_dim), dtype=np.float32)
+    actions = np.zeros((n, longest, action_dim), dtype=np.float32)
+    labels = np.zeros((n, longest, action_dim), dtype=np.float32)
+    for i, episode in enumerate(episodes):
+        steps = lengths[i]
+        observations[i, :steps] = episode.observations[:steps]
+        actions[i, :steps] = episode.actions
+        labels[i, :steps] = episode.labels
+    observations_t, actions_t, labels_t = (th.as_tensor(a, device=device) for a in (observations, actions, labels))
+    lengths_t = th.as_tensor(lengths, device=device)
+    actor = model.actor
+    model.policy.set_training_mode(True)
+    losses = []
+    for _ in range(int(gradient_steps)):
+        index = th.as_tensor(rng.integers(0, n, size=batch_size), device=device)
+        steps = int(lengths_t[index].max())
+        obs = observations_t[index, :steps].transpose(0, 1)
+        act = actions_t[index, :steps].transpose(0, 1)
+        target = labels_t[index, :steps].transpose(0, 1)
+        mask = (th.arange(steps, device=device)[:, None] < lengths_t[index][None, :]).float()
+        with model._rnn_precision():
+            memory = actor.memory_sequence(obs, act)[:-1]
+        pre_actions = actor.pre_activation(obs, memory)
+        squared_error = ((th.tanh(pre_actions) - target) ** 2).sum(dim=-1)
+        loss = (squared_error * mask).sum() / mask.sum()
+        if model.actor_regularization > 0:
+            penalty = ((pre_actions**2).sum(dim=-1) * mask).sum() / mask.sum()
+            loss = loss + model.actor_regularization * penalty
+        model._step(actor.optimizer, actor, loss)
+        losses.append(loss.item())
+    model.actor_target.load_state_dict(actor.state_dict())
+    model.policy.set_training_mode(False)
+    tail = losses[-max(1, len(losses) // 10):]
+    return float(np.mean(tail)) if losses else float("nan")
+
+
+@dataclass(frozen=True)
+class DaggerSettings:
+    """A DAgger schedule.
+
+    :param iterations: rollout-and-fit rounds after the first (expert-only) round
+    :param episodes: rollouts per round
+    :param gradient_steps: actor steps per round, on the whole dataset so far
+    :param batch_size: episodes per step
+    :param expert_decay: the expert acts with probability ``expert_decay ** i`` in round i (round 0: 1,
+        plain behaviour cloning; Ross et al. use beta_i = p^(i-1))
+    """
+
+    iterations: int = 6
+    episodes: int = 200
+    gradient_steps: int = 1000
+    batch_size: int = 32
+    expert_decay: float = 0.5
+
+    def validate(self) -> None:
+        for name in ("iterations", "episodes", "gradient_steps", "batch_size"):
+            value = getattr(self, name)
+            low = 0 if name == "iterations" else 1
+            if int(value) != value or not (low <= value <= 10**6):
+                raise ValueError(f"DAgger {name}={value!r} must be an integer in [{low}, 1000000]")
+        if not (0.0 <= self.expert_decay <= 1.0):
+            raise ValueError(f"DAgger expert_decay={self.expert_decay!r} must be in [0, 1]")
+
+
+def dagger(model, expert, make_env: Callable[[], gym.Env], settings: DaggerSettings, seed: int,
+           log: Callable[[dict[str, Any]], None] | None = None) -> list[RelabelledEpisode]:
+    """Rounds 0 … ``settings.iterations`` of rollouts and fits on the aggregated dataset; returns the dataset.
+
+    Round i's rollouts are reset with ``episode_seed(seed, DAGGER_ENV_INDEX + i, k)``. ``log`` receives, per
+    round: round, expert_probability, episodes, success (share of the round's rollouts at the source;
+    with probability 0 it is the agent's own success rate on the rollout distribution), dataset
+    episodes and the fit's final loss.
+    """
+    from sb3_plume.experiments.training import episode_seed
+
+    settings.validate()
+    rng = np.random.default_rng(seed)
+    env = make_env()
+    dataset: list[RelabelledEpisode] = []
+    try:
+        for i in range(settings.iterations + 1):
+            probability = settings.expert_decay**i if i else 1.0
+            seeds = [episode_seed(seed, DAGGER_ENV_INDEX + i, k) for k in range(settings.episodes)]
+            rollouts = rollout_relabelled(model, expert, env, seeds, probability, rng)
+            dataset.extend(rollouts)
+            loss = fit_actor(model, dataset, settings.gradient_steps, settings.batch_size, rng)
+            if log is not None:
+                log({"round": i, "expert_probability": probability, "episodes": len(rollouts),
+                     "success": float(np.mean([r.success for r in rollouts])), "dataset_episodes": len(dataset),
+                     "loss": loss})
+    finally:
+        env.close()
+    return dataset

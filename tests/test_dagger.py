@@ -1,0 +1,95 @@
+"""DAgger for the recurrent actor: shadowing labels, executed-action memory, learning a memory task, errors."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch as th
+from cue_recall import CueRecallEnv
+from stable_baselines3.common.env_util import make_vec_env
+from stable_baselines3.common.evaluation import evaluate_policy
+
+from sb3_plume.experiments.dagger import DaggerSettings, RelabelledEpisode, dagger, fit_actor, rollout_relabelled
+from sb3_plume.recurrent_td3 import RecurrentTD3
+
+th.set_num_threads(1)
+GAIN = 0.8  # the expert answers 0.8 * cue (inside tanh's range): return -10 * 0.2**2 = -0.4
+
+
+class CueExpert:
+    """Remembers the cue of the first observation; counts its calls, as a navigator's timers would."""
+
+    def reset(self, obs, info):
+        self.cue, self.calls = float(obs[0]), 0
+
+    def act(self, obs, info):
+        self.calls += 1
+        return np.array([GAIN * self.cue], dtype=np.float32)
+
+
+def cue_model(seed: int = 0) -> RecurrentTD3:
+    return RecurrentTD3("MlpLstmPolicy", make_vec_env(CueRecallEnv, n_envs=1, seed=seed), learning_rate=3e-3,
+                        seed=seed, policy_kwargs=dict(features_dim=32, rnn_hidden_size=32, net_arch=[32]))
+
+
+def test_with_the_expert_always_acting_the_executed_actions_are_the_labels():
+    model, expert = cue_model(), CueExpert()
+    episodes = rollout_relabelled(model, expert, CueRecallEnv(), [1, 2, 3], 1.0, np.random.default_rng(0))
+    assert [len(e.actions) for e in episodes] == [10, 10, 10]
+    for episode in episodes:
+        np.testing.assert_array_equal(episode.actions, episode.labels)
+        np.testing.assert_allclose(episode.labels[:, 0], GAIN * episode.observations[0, 0])
+        assert episode.observations.shape == (11, 2)
+    assert expert.calls == 10  # asked at every step of the last episode
+
+
+def test_with_the_agent_acting_its_memory_reads_its_own_actions_as_in_predict():
+    model = cue_model()
+    [episode] = rollout_relabelled(model, CueExpert(), CueRecallEnv(), [4], 0.0, np.random.default_rng(0))
+    state, start = None, np.ones(1, dtype=bool)
+    for t in range(len(episode.actions)):
+        action, state = model.predict(episode.observations[t], state=state, episode_start=start)
+        start = np.zeros(1, dtype=bool)
+        np.testing.assert_allclose(episode.actions[t], action, atol=1e-6)
+    np.testing.assert_allclose(episode.labels[:, 0], GAIN * episode.observations[0, 0])  # still labelled
+
+
+def test_fit_actor_learns_labels_that_need_memory_from_random_executed_actions():
+    # The executed actions are noise and the labels recall the cue of step 0: only a memory that reads the
+    # whole executed history can fit them.
+    model, rng, env = cue_model(), np.random.default_rng(0), CueRecallEnv()
+    episodes = []
+    for k in range(64):
+        obs, _ = env.reset(seed=k)
+        observations = np.vstack([obs[None], np.zeros((10, 2), dtype=np.float32)])
+        actions = rng.uniform(-1, 1, size=(10, 1)).astype(np.float32)
+        episodes.append(RelabelledEpisode(observations, actions, np.full((10, 1), GAIN * obs[0], np.float32), False))
+    before, _ = evaluate_policy(model, model.get_env(), n_eval_episodes=10)
+    loss = fit_actor(model, episodes, 300, batch_size=16, rng=rng)
+    after, _ = evaluate_policy(model, model.get_env(), n_eval_episodes=10)
+    assert loss < 0.02
+    assert after > -1.0 > before  # memoryless best is -9; the expert's own return is -0.4
+    for name, tensor in model.actor.state_dict().items():
+        th.testing.assert_close(model.actor_target.state_dict()[name], tensor)
+
+
+def test_dagger_teaches_the_expert_on_the_agents_own_rollouts():
+    model, rounds = cue_model(seed=1), []
+    dataset = dagger(model, CueExpert(), CueRecallEnv, DaggerSettings(iterations=2, episodes=16, gradient_steps=150,
+                                                                    batch_size=16), seed=0, log=rounds.append)
+    assert [r["expert_probability"] for r in rounds] == [1.0, 0.5, 0.25]
+    assert [r["dataset_episodes"] for r in rounds] == [16, 32, 48] and len(dataset) == 48
+    mean_return, _ = evaluate_policy(model, model.get_env(), n_eval_episodes=10)
+    assert mean_return > -1.0
+
+
+def test_bad_settings_are_rejected_with_the_accepted_range():
+    model = cue_model()
+    with pytest.raises(ValueError, match=r"expert_probability=1.5 must be in \[0, 1\]"):
+        rollout_relabelled(model, CueExpert(), CueRecallEnv(), [0], 1.5, np.random.default_rng(0))
+    with pytest.raises(ValueError, match=r"episodes=0 must be an integer in \[1, 1000000\]"):
+        DaggerSettings(episodes=0).validate()
+    with pytest.raises(ValueError, match=r"expert_decay=2 must be in \[0, 1\]"):
+        DaggerSettings(expert_decay=2).validate()
+    with pytest.raises(ValueError, match="at least one episode"):
+        fit_actor(model, [], 10)

@@ -2,11 +2,13 @@
 
     python scripts/dagger_navigator.py --out runs/dagger_surge_cast_seed0 [--method surge-cast]
         [--config zoo_configs/rtd3_recipe.yml] [--init MODEL.zip] [--zeta-range 2 5] [--random-source]
+        [--wind-angle-range LOW HIGH]
         [--iterations 6] [--episodes 200] [--steps 1000] [--seed 0]
 
 Builds the model of ``--config`` (or loads ``--init``), then runs :func:`sb3_plume.experiments.dagger.dagger`
 in the training env of that config (its env settings; turbulence drawn per episode from ``--zeta-range``;
-``--random-source`` also draws the source, which the navigator never reads). Writes OUT/model.zip,
+``--random-source`` also draws the source, which the navigator never reads; ``--wind-angle-range`` turns the
+mean wind by an angle drawn per episode, degrees). Writes OUT/model.zip,
 OUT/round<i>.zip after every round and OUT/dagger.json (settings, per-round log, wall time). Evaluate with
 ``sb3_plume evaluate --method rtd3 --model OUT/model.zip`` or scripts/validate_agents.py.
 """
@@ -36,6 +38,7 @@ def main() -> int:
     parser.add_argument("--init", type=Path, default=None, help="start from this saved rtd3 model")
     parser.add_argument("--zeta-range", type=float, nargs=2, default=(2.0, 5.0), metavar=("LOW", "HIGH"))
     parser.add_argument("--random-source", action="store_true")
+    parser.add_argument("--wind-angle-range", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"))
     parser.add_argument("--iterations", type=int, default=6)
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--steps", type=int, default=1000)
@@ -49,6 +52,8 @@ def main() -> int:
     kwargs, env_kwargs, n_envs = split_hyperparams(load_hyperparams(args.config, "rtd3"))
     env_kwargs = {**env_kwargs, "zeta": float(args.zeta_range[0]), "zeta_range": tuple(args.zeta_range),
                   "random_source": bool(args.random_source)}
+    if args.wind_angle_range is not None:
+        env_kwargs["wind_angle_range"] = tuple(args.wind_angle_range)
     if args.init is not None:
         model = load_model("rtd3", str(args.init))
     else:

@@ -6,7 +6,8 @@
 Writes ``sb3_plume/pretrained/NAME/{policy.pt,manifest.json,README.md}``. The README names the training
 command (rebuilt from the run's run.json), the stage summaries, and the Table-protocol results of this
 model found in the ``--evaluation`` JSON written by ``sb3_plume tables`` (entries whose model path is the
-run's stage model).
+run's stage model). RUN may instead be a folder of ``scripts/dagger_navigator.py`` (it holds ``dagger.json``):
+its ``model.zip`` is exported and the README names the DAgger command, settings and rounds.
 """
 
 from __future__ import annotations
@@ -28,37 +29,62 @@ from sb3_plume.recurrent_td3 import export_policy  # noqa: E402
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("run", type=Path)
-    parser.add_argument("name")
-    parser.add_argument("--stage", type=int, default=4)
-    parser.add_argument("--evaluation", type=Path, help="JSON written by `sb3_plume tables`")
-    parser.add_argument("--note", default="", help="a paragraph added to the README (provenance details)")
-    args = parser.parse_args()
-    model_path = args.run / f"stage{args.stage}" / "model.zip"
-    meta = json.loads((args.run / "run.json").read_text())
-    algo = meta["settings"]["algo"]
-    model = load_model(algo, str(model_path))  # the class of the run's algorithm (rtd3, rdpg, td3)
-    folder = export_policy(model, ROOT / "sb3_plume" / "pretrained" / args.name, env_id=PLUME_TRACKING_ID)
-    lines = [f"# {args.name}", "", f"{meta['settings']['algo']} trained with this package's curriculum, "
-             f"stage {args.stage} of `{args.run}` (weights-only export).", "", "Trained with:", "",
+def curriculum_provenance(run: Path, name: str, stage: int, meta: dict) -> list[str]:
+    """README lines of a curriculum run: the command and the stage summaries."""
+    lines = [f"# {name}", "", f"{meta['settings']['algo']} trained with this package's curriculum, "
+             f"stage {stage} of `{run}` (weights-only export).", "", "Trained with:", "",
              f"    {command_of(meta['settings'])}", "", "| stage | zeta | episodes | train success (last 100) | eval "
              "success (Table protocol) |", "|---|---|---|---|---|"]
-    for k in range(1, args.stage + 1):
-        s = json.loads((args.run / f"stage{k}" / "summary.json").read_text())
+    for k in range(1, stage + 1):
+        summary_path = run / f"stage{k}" / "summary.json"
+        if not summary_path.exists():  # a run that started at a later stage (--init-from), e.g. a fine-tune
+            continue
+        s = json.loads(summary_path.read_text())
         final = s.get("final_eval") or {}
         rate, trials = final.get("success_rate"), final.get("episodes")
         evaluation = "—" if rate is None else f"{100 * rate:.0f}% of {trials}"
         last100 = f"{100 * s['success_rate_last100']:.0f}%"
         lines.append(f"| {k} | {s['zeta']:g} | {s['episodes']} | {last100} | {evaluation} |")
+    return lines
+
+
+def dagger_provenance(run: Path, name: str) -> list[str]:
+    """README lines of a DAgger folder: the command, the env and the per-round log."""
+    record = json.loads((run / "dagger.json").read_text())
+    lines = [f"# {name}", "", f"RecurrentTD3 actor taught by DAgger from the {record['method']} navigator "
+             f"(`{run}`, weights-only export; no RL: `sb3_plume.experiments.dagger`).", "", "Trained with:", "",
+             f"    {record['command']}", "", f"Networks and task settings of `{record['config']}`; env keywords "
+             f"`{json.dumps(record['env_kwargs'])}`; {record['wall_s'] / 60:.1f} min on one core.", "",
+             "| round | expert acts with probability | episodes | rollouts at the source |", "|---|---|---|---|"]
+    for entry in record["rounds"]:
+        lines.append(f"| {entry['round']} | {entry['expert_probability']:.3g} | {entry['episodes']} | "
+                     f"{100 * entry['success']:.0f}% |")
+    return lines
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path, help="a `sb3_plume train` run folder, or a scripts/dagger_navigator.py one")
+    parser.add_argument("name")
+    parser.add_argument("--stage", type=int, default=4)
+    parser.add_argument("--evaluation", type=Path, help="JSON written by `sb3_plume tables`")
+    parser.add_argument("--note", default="", help="a paragraph added to the README (provenance details)")
+    args = parser.parse_args()
+    if (args.run / "dagger.json").exists():
+        algo, model_path, lines = "rtd3", args.run / "model.zip", dagger_provenance(args.run, args.name)
+    else:
+        meta = json.loads((args.run / "run.json").read_text())
+        algo, model_path = meta["settings"]["algo"], args.run / f"stage{args.stage}" / "model.zip"
+        lines = curriculum_provenance(args.run, args.name, args.stage, meta)
+    model = load_model(algo, str(model_path))  # the class of the run's algorithm (rtd3, rdpg, td3)
+    folder = export_policy(model, ROOT / "sb3_plume" / "pretrained" / args.name, env_id=PLUME_TRACKING_ID)
     if args.evaluation and args.evaluation.exists():
         data = json.loads(args.evaluation.read_text())
         lines += ["", f"Table protocol (`{data['command']}`):", "", "| zeta | success | mean time (s) | std (s) |",
                   "|---|---|---|---|"]
         for run in data["runs"]:
             # The method's own rows (extra rows carry a label, and several seeds no single result).
-            if run.get("method") == meta["settings"]["algo"] and not run.get("skipped") and not run.get("label"):
+            if run.get("method") == algo and not run.get("skipped") and not run.get("label"):
                 mean, std = run.get("mean_search_time"), run.get("std_search_time")
                 lines.append(f"| {run['zeta']:g} | {run['successes']}/{run['episodes']} | "
                              f"{'—' if mean is None else f'{mean:.1f}'} | {'—' if std is None else f'{std:.1f}'} |")

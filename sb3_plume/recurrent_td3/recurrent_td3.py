@@ -98,6 +98,13 @@ class RecurrentTD3(TD3):
         of the actor loss is divided by the batch's mean |Q| (so 0.4 is TD3+BC's alpha = 2.5). 0: none
     :param demonstration_buffer_size: Capacity of the demonstration buffer, in transitions (the oldest
         demonstrations are overwritten beyond it)
+    :param actor_lr_scale: The actor's learning rate is ``learning_rate`` times this (1: the same as the
+        critics'). Below 1 when fine-tuning a pretrained actor (e.g. one taught by DAgger), so the critic
+        can catch up before the actor moves far
+    :param critic_warmup_steps: The model's first this many updates train the critics only (actor and
+        actor target frozen): a fresh critic's gradient is noise, and following it would undo a pretrained
+        actor. Counted over the model's life (``_n_updates``, pretraining updates included), so later
+        stages of a curriculum are not warmed up again
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
@@ -141,6 +148,8 @@ class RecurrentTD3(TD3):
         demonstration_fraction: float = 0.0,
         bc_weight: float = 0.0,
         demonstration_buffer_size: int = 200_000,
+        actor_lr_scale: float = 1.0,
+        critic_warmup_steps: int = 0,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -203,6 +212,12 @@ class RecurrentTD3(TD3):
         self.demonstration_fraction = float(demonstration_fraction)
         self.bc_weight = float(bc_weight)
         self.demonstration_buffer_size = int(demonstration_buffer_size)
+        if not (0.0 < actor_lr_scale <= 10.0):
+            raise ValueError(f"actor_lr_scale={actor_lr_scale!r} must be in (0, 10]")
+        if int(critic_warmup_steps) != critic_warmup_steps or critic_warmup_steps < 0:
+            raise ValueError(f"critic_warmup_steps={critic_warmup_steps!r} must be an integer >= 0")
+        self.actor_lr_scale = float(actor_lr_scale)
+        self.critic_warmup_steps = int(critic_warmup_steps)
         # Expert episodes (add_demonstrations); training data like the replay buffer, so not saved with the model.
         self.demonstration_buffer: EpisodicReplayBuffer | None = None
         # Episodes counted at the last train() call and the fraction of a gradient step carried over.
@@ -305,12 +320,14 @@ class RecurrentTD3(TD3):
     # --- training ------------------------------------------------------------------------------
 
     def _update_learning_rate(self, optimizers: list[th.optim.Optimizer] | th.optim.Optimizer) -> None:
-        # SB3's version gives every param group the same lr; keep the RNN groups' relative scale.
+        # SB3's version gives every param group the same lr; keep the RNN groups' relative scale and the
+        # actor's own scale.
         learning_rate = self.lr_schedule(self._current_progress_remaining)
         self.logger.record("train/learning_rate", learning_rate)
         for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
+            scale = self.actor_lr_scale if optimizer is self.actor.optimizer else 1.0
             for group in optimizer.param_groups:
-                group["lr"] = learning_rate * group.get("lr_scale", 1.0)
+                group["lr"] = learning_rate * scale * group.get("lr_scale", 1.0)
 
     @staticmethod
     def _time_major(data: EpisodicReplayBufferSamples) -> EpisodicReplayBufferSamples:
@@ -505,7 +522,10 @@ class RecurrentTD3(TD3):
             critic_losses.append(critic_loss.item())
             critic_norms.append(self._step(self.critic.optimizer, self.critic, critic_loss))
 
-            if self._n_updates % self.policy_delay == 0:
+            actor_turn = self._n_updates % self.policy_delay == 0
+            if actor_turn and self._n_updates <= self.critic_warmup_steps:
+                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
+            elif actor_turn:
                 with self._rnn_precision():
                     actor_memory = self.actor.memory_sequence(data.observations, data.actions)[:-1]
                 pre_actions = self.actor.pre_activation(data.observations, actor_memory)

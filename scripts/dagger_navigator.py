@@ -49,12 +49,16 @@ def main() -> int:
     torch.set_num_threads(1)
     settings = DaggerSettings(args.iterations, args.episodes, args.steps, args.batch_size, args.expert_decay)
     settings.validate()
-    kwargs, env_kwargs, n_envs = split_hyperparams(load_hyperparams(args.config, "rtd3"))
+    # The config gives the task settings (and, without --init, the networks); DAgger steps one env.
+    kwargs, env_kwargs, _ = split_hyperparams(load_hyperparams(args.config, "rtd3"))
     env_kwargs = {**env_kwargs, "zeta": float(args.zeta_range[0]), "zeta_range": tuple(args.zeta_range),
                   "random_source": bool(args.random_source)}
     if args.wind_angle_range is not None:
         env_kwargs["wind_angle_range"] = tuple(args.wind_angle_range)
     if args.init is not None:
+        if args.init.suffix != ".zip" or not args.init.is_file():
+            parser.error(f"--init {args.init}: needs a saved RecurrentTD3 model file (.zip); an export folder or "
+                         "pretrained:NAME holds the policy alone, without the optimizer DAgger trains with")
         model = load_model("rtd3", str(args.init))
     else:
         model = build_model("rtd3", kwargs, make_training_env(args.zeta_range[0], args.seed, env_kwargs, 1),

@@ -5,8 +5,9 @@
 
 Writes ``sb3_plume/pretrained/NAME/{policy.pt,manifest.json,README.md}``. The README names the training
 command (rebuilt from the run's run.json), the stage summaries, and the Table-protocol results of this
-model found in the ``--evaluation`` JSON written by ``sb3_plume tables`` (entries whose model path is the
-run's stage model). RUN may instead be a folder of ``scripts/dagger_navigator.py`` (it holds ``dagger.json``):
+model from the ``--evaluation`` JSON written by ``sb3_plume tables``: its unlabelled rows of the model's method,
+so that JSON's command must name this model (``--rtd3 RUN/stage4/model.zip``; checked). RUN may instead
+be a folder of ``scripts/dagger_navigator.py`` (it holds ``dagger.json``; ``--stage`` does not apply):
 its ``model.zip`` is exported and the README names the DAgger command, settings and rounds.
 """
 
@@ -80,6 +81,9 @@ def main() -> None:
     folder = export_policy(model, ROOT / "sb3_plume" / "pretrained" / args.name, env_id=PLUME_TRACKING_ID)
     if args.evaluation and args.evaluation.exists():
         data = json.loads(args.evaluation.read_text())
+        if f"--{algo} {model_path}" not in data["command"]:
+            raise SystemExit(f"{args.evaluation}: its command does not evaluate {model_path} as --{algo} "
+                             f"(command: {data['command']})")
         lines += ["", f"Table protocol (`{data['command']}`):", "", "| zeta | success | mean time (s) | std (s) |",
                   "|---|---|---|---|"]
         for run in data["runs"]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
@@ -54,6 +55,26 @@ def test_with_the_agent_acting_its_memory_reads_its_own_actions_as_in_predict():
     np.testing.assert_allclose(episode.labels[:, 0], GAIN * episode.observations[0, 0])  # still labelled
 
 
+def test_with_a_mixture_the_memory_advances_with_the_executed_action_whoever_chose_it():
+    model = cue_model()
+    episodes = rollout_relabelled(model, CueExpert(), CueRecallEnv(), [5, 6, 7, 8], 0.5, np.random.default_rng(1))
+    policy, agent_steps, expert_steps = model.policy, 0, 0
+    for episode in episodes:
+        states = policy.initial_state(1)
+        for t in range(len(episode.actions)):
+            obs = th.as_tensor(episode.observations[t][None])
+            with th.no_grad():
+                own = policy.act(obs, states).numpy()[0]
+                # Replaying the executed history must reproduce the agent's action wherever the agent acted.
+                states = policy.advance(obs, th.as_tensor(episode.actions[t][None]), states)
+            if np.allclose(episode.actions[t], own, atol=1e-6):
+                agent_steps += 1
+            else:
+                np.testing.assert_allclose(episode.actions[t], episode.labels[t])  # the expert acted
+                expert_steps += 1
+    assert agent_steps > 5 and expert_steps > 5
+
+
 def test_fit_actor_learns_labels_that_need_memory_from_random_executed_actions():
     # The executed actions are noise and the labels recall the cue of step 0: only a memory that reads the
     # whole executed history can fit them.
@@ -93,3 +114,26 @@ def test_bad_settings_are_rejected_with_the_accepted_range():
         DaggerSettings(expert_decay=2).validate()
     with pytest.raises(ValueError, match="at least one episode"):
         fit_actor(model, [], 10)
+    empty = RelabelledEpisode(np.zeros((1, 2), np.float32), np.zeros((0, 1), np.float32), np.zeros((0, 1), np.float32),
+                              False)
+    with pytest.raises(ValueError, match="episode 0: needs T >= 1 actions"):
+        fit_actor(model, [empty], 10)
+    with pytest.raises(ValueError, match=r"observation_space has shape \(7,\) but the model's has \(2,\)"):
+        wide = CueRecallEnv()
+        wide.observation_space = gym.spaces.Box(-1.0, 1.0, shape=(7,), dtype=np.float32)
+        rollout_relabelled(model, CueExpert(), wide, [0], 0.5, np.random.default_rng(0))
+
+
+def test_fit_actor_steps_at_the_stated_rate_and_with_a_float16_gradient_scaler():
+    model = cue_model()
+    model.actor.optimizer.param_groups[0]["lr"] = 0.0  # what an exhausted schedule would leave behind
+    # The scaler of autocast_dtype="float16" (CUDA in practice; its CPU twin has the same contract): it must be
+    # updated after every step, or the second step fails.
+    model._grad_scaler = th.amp.GradScaler("cpu")
+    episodes = rollout_relabelled(model, CueExpert(), CueRecallEnv(), [1, 2], 1.0, np.random.default_rng(0))
+    before = {k: v.clone() for k, v in model.actor.state_dict().items()}
+    fit_actor(model, episodes, 3, batch_size=2, rng=np.random.default_rng(0))
+    assert [group["lr"] for group in model.actor.optimizer.param_groups] == [3e-3, 3e-3]
+    assert any(not th.equal(before[k], v) for k, v in model.actor.state_dict().items())
+    fit_actor(model, episodes, 1, batch_size=2, learning_rate=1e-4)
+    assert model.actor.optimizer.param_groups[0]["lr"] == 1e-4

@@ -56,9 +56,11 @@ def test_the_settings_survive_save_and_load(tmp_path):
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
-    (dict(actor_lr_scale=0.0), r"actor_lr_scale=0.0 must be in \(0, 10\]"),
+    (dict(actor_lr_scale=0.0), r"actor_lr_scale=0.0 must be a number in \(0, 10\]"),
     (dict(critic_warmup_steps=-1), "critic_warmup_steps=-1 must be an integer >= 0"),
     (dict(critic_warmup_steps=2.5), "critic_warmup_steps=2.5 must be an integer >= 0"),
+    (dict(critic_warmup_steps=float("inf")), "critic_warmup_steps=inf must be an integer >= 0"),
+    (dict(actor_lr_scale="fast"), "actor_lr_scale='fast' must be a number in"),
 ])
 def test_bad_values_are_rejected(kwargs, message):
     with pytest.raises(ValueError, match=message):

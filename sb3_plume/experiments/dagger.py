@@ -63,6 +63,11 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
     """
     if not (0.0 <= expert_probability <= 1.0):
         raise ValueError(f"expert_probability={expert_probability!r} must be in [0, 1]")
+    for name in ("observation_space", "action_space"):
+        env_shape, model_shape = getattr(env, name).shape, getattr(model, name).shape
+        if env_shape != model_shape:
+            raise ValueError(f"the env's {name} has shape {env_shape} but the model's has {model_shape}: build the "
+                             "env with the settings the model was trained with (e.g. observe_position)")
     policy = model.policy
     policy.set_training_mode(False)
     episodes = []
@@ -93,18 +98,26 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
 
 
 def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int, batch_size: int = 32,
-              rng: np.random.Generator | None = None) -> float:
+              rng: np.random.Generator | None = None, learning_rate: float | None = None) -> float:
     """``gradient_steps`` supervised steps of the actor (and a copy into its target) on ``episodes``.
 
     Each step draws ``batch_size`` whole episodes uniformly, zero-pads them to the longest, runs the actor's
     memory over the executed (observation, action) history and regresses its output on the labels.
 
+    :param learning_rate: Adam's step size for the actor (its RNN group keeps the policy's ``rnn_lr_scale``);
+        default: the model's initial learning rate, ``lr_schedule(1)``, whatever a previous ``learn`` or
+        ``actor_lr_scale`` left in the optimizer
     :return: mean loss over the last tenth of the steps (NaN for 0 steps)
     """
     if not episodes:
         raise ValueError("fit_actor needs at least one episode")
     if int(gradient_steps) != gradient_steps or gradient_steps < 0:
         raise ValueError(f"gradient_steps={gradient_steps!r} must be an integer >= 0")
+    for k, episode in enumerate(episodes):
+        steps = len(episode.actions)
+        if steps < 1 or len(episode.observations) != steps + 1 or len(episode.labels) != steps:
+            raise ValueError(f"episode {k}: needs T >= 1 actions and labels and T + 1 observations; got "
+                             f"{steps} actions, {len(episode.labels)} labels, {len(episode.observations)} observations")
     rng = np.random.default_rng() if rng is None else rng
     device = model.device
     lengths = np.array([len(e.actions) for e in episodes])
@@ -122,6 +135,9 @@ def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int,
     observations_t, actions_t, labels_t = (th.as_tensor(a, device=device) for a in (observations, actions, labels))
     lengths_t = th.as_tensor(lengths, device=device)
     actor = model.actor
+    learning_rate = float(model.lr_schedule(1.0) if learning_rate is None else learning_rate)
+    for group in actor.optimizer.param_groups:
+        group["lr"] = learning_rate * group.get("lr_scale", 1.0)
     model.policy.set_training_mode(True)
     losses = []
     for _ in range(int(gradient_steps)):
@@ -140,6 +156,8 @@ def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int,
             penalty = ((pre_actions**2).sum(dim=-1) * mask).sum() / mask.sum()
             loss = loss + model.actor_regularization * penalty
         model._step(actor.optimizer, actor, loss)
+        if model._grad_scaler is not None:  # float16: the scaler must see each step's outcome, as in train()
+            model._grad_scaler.update()
         losses.append(loss.item())
     model.actor_target.load_state_dict(actor.state_dict())
     model.policy.set_training_mode(False)

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import contextlib
 import io
+import math
+import numbers
 import pathlib
 from collections.abc import Iterable
 from typing import Any, ClassVar, TypeVar
@@ -212,9 +214,10 @@ class RecurrentTD3(TD3):
         self.demonstration_fraction = float(demonstration_fraction)
         self.bc_weight = float(bc_weight)
         self.demonstration_buffer_size = int(demonstration_buffer_size)
-        if not (0.0 < actor_lr_scale <= 10.0):
-            raise ValueError(f"actor_lr_scale={actor_lr_scale!r} must be in (0, 10]")
-        if int(critic_warmup_steps) != critic_warmup_steps or critic_warmup_steps < 0:
+        if not (isinstance(actor_lr_scale, numbers.Real) and 0.0 < actor_lr_scale <= 10.0):
+            raise ValueError(f"actor_lr_scale={actor_lr_scale!r} must be a number in (0, 10]")
+        if not (isinstance(critic_warmup_steps, numbers.Real) and math.isfinite(critic_warmup_steps)
+                and int(critic_warmup_steps) == critic_warmup_steps and critic_warmup_steps >= 0):
             raise ValueError(f"critic_warmup_steps={critic_warmup_steps!r} must be an integer >= 0")
         self.actor_lr_scale = float(actor_lr_scale)
         self.critic_warmup_steps = int(critic_warmup_steps)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import time
 from pathlib import Path
 
@@ -76,19 +77,13 @@ def main() -> int:
     expert = NavigatorPolicy(build_navigator(args.method))
     dagger(model, expert, lambda: gym.make(PLUME_TRACKING_ID, **env_kwargs), settings, args.seed, log)
     model.save(args.out / "model.zip")
-    record = {"command": "python scripts/dagger_navigator.py " + " ".join(_argv()), "method": args.method,
+    record = {"command": "python scripts/dagger_navigator.py " + " ".join(sys.argv[1:]), "method": args.method,
               "config": str(args.config), "init": None if args.init is None else str(args.init),
               "env_kwargs": {k: list(v) if isinstance(v, tuple) else v for k, v in env_kwargs.items()},
               "settings": vars(settings), "seed": args.seed, "rounds": rounds,
               "wall_s": round(time.perf_counter() - started, 1)}
     (args.out / "dagger.json").write_text(json.dumps(record, indent=1) + "\n")
     return 0
-
-
-def _argv() -> list[str]:
-    import sys
-
-    return sys.argv[1:]
 
 
 if __name__ == "__main__":

@@ -30,6 +30,9 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 
+from sb3_plume.experiments.settings import require_integer
+from sb3_plume.experiments.training import episode_seed
+
 #: Env index of the DAgger rollouts' reset seeds (training envs use 0 … n_envs - 1, demonstrations 1000).
 DAGGER_ENV_INDEX = 2000
 
@@ -185,10 +188,7 @@ class DaggerSettings:
 
     def validate(self) -> None:
         for name in ("iterations", "episodes", "gradient_steps", "batch_size"):
-            value = getattr(self, name)
-            low = 0 if name == "iterations" else 1
-            if int(value) != value or not (low <= value <= 10**6):
-                raise ValueError(f"DAgger {name}={value!r} must be an integer in [{low}, 1000000]")
+            require_integer(f"DAgger {name}", getattr(self, name), 0 if name == "iterations" else 1, 10**6)
         if not (0.0 <= self.expert_decay <= 1.0):
             raise ValueError(f"DAgger expert_decay={self.expert_decay!r} must be in [0, 1]")
 
@@ -202,8 +202,6 @@ def dagger(model, expert, make_env: Callable[[], gym.Env], settings: DaggerSetti
     with probability 0 it is the agent's own success rate on the rollout distribution), dataset
     episodes and the fit's final loss.
     """
-    from sb3_plume.experiments.training import episode_seed
-
     settings.validate()
     rng = np.random.default_rng(seed)
     env = make_env()

@@ -20,6 +20,7 @@ import numpy as np
 
 from sb3_plume.envs import PLUME_TRACKING_ID
 from sb3_plume.experiments.policies import NAVIGATOR_METHODS, NavigatorPolicy, build_navigator
+from sb3_plume.experiments.settings import require_integer
 from sb3_plume.experiments.training import episode_seed
 from sb3_plume.recurrent_td3.type_aliases import Demonstration
 
@@ -63,9 +64,7 @@ class DemonstrationSettings:
         if self.method not in NAVIGATOR_METHODS:
             raise ValueError(f"demonstrations method={self.method!r}; choose one of {', '.join(NAVIGATOR_METHODS)}")
         for name in ("episodes", "pretrain_steps"):
-            value = getattr(self, name)
-            if int(value) != value or not (0 <= value <= 10**6):
-                raise ValueError(f"demonstrations {name}={value!r} must be an integer in [0, 1000000]")
+            require_integer(f"demonstrations {name}", getattr(self, name), 0, 10**6)
 
 
 def collect_demonstrations(method: str, episodes: int, seed: int, env_kwargs: dict[str, Any] | None = None,

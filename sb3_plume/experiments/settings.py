@@ -147,6 +147,12 @@ class TrainSettings:
             raise ValueError(f"warmup_fraction={self.warmup_fraction!r} must be between 0 and 1")
 
 
+def require_integer(label: str, value: Any, low: int, high: int) -> None:
+    """Raise ``ValueError`` naming ``label`` unless ``value`` is a whole number in [low, high] (config checks)."""
+    if int(value) != value or not (low <= value <= high):
+        raise ValueError(f"{label}={value!r} must be an integer in [{low}, {high}]")
+
+
 def algorithm_class(algo: str) -> type:
     """The SB3 class of an algorithm name (imported lazily: rtd3 and RecurrentPPO are heavy)."""
     if algo not in ALGORITHMS:

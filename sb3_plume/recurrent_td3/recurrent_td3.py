@@ -526,9 +526,8 @@ class RecurrentTD3(TD3):
             critic_norms.append(self._step(self.critic.optimizer, self.critic, critic_loss))
 
             actor_turn = self._n_updates % self.policy_delay == 0
-            if actor_turn and self._n_updates <= self.critic_warmup_steps:
-                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
-            elif actor_turn:
+            # During the critic warm-up the actor and its target stay as they are; the critic target follows.
+            if actor_turn and self._n_updates > self.critic_warmup_steps:
                 with self._rnn_precision():
                     actor_memory = self.actor.memory_sequence(data.observations, data.actions)[:-1]
                 pre_actions = self.actor.pre_activation(data.observations, actor_memory)
@@ -563,9 +562,9 @@ class RecurrentTD3(TD3):
                 pre_action_sizes.append(pre_actions.detach().abs().mean().item())
                 actor_losses.append(actor_loss.item())
                 actor_norms.append(self._step(self.actor.optimizer, self.actor, actor_loss))
-
-                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
                 polyak_update(self.actor.parameters(), self.actor_target.parameters(), self.tau)
+            if actor_turn:
+                polyak_update(self.critic.parameters(), self.critic_target.parameters(), self.tau)
             if self._grad_scaler is not None:
                 self._grad_scaler.update()
 

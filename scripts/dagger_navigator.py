@@ -1,16 +1,24 @@
 """DAgger: teach a RecurrentTD3 actor a navigator on the agent's own rollouts (no RL, no critic update).
 
     python scripts/dagger_navigator.py --out runs/dagger_surge_cast_seed0 [--method surge-cast]
+        [--expert-kwargs '{"wall_margin": 6}']
         [--config zoo_configs/rtd3_recipe.yml] [--init MODEL.zip] [--zeta-range 2 5] [--random-source]
         [--wind-angle-range LOW HIGH]
         [--iterations 6] [--episodes 200] [--steps 1000] [--seed 0]
+        [--no-dagger] [--self-imitation-rounds R [--candidates 4] [--noise-std 0.3] [--min-gain 5]]
 
 Builds the model of ``--config`` (or loads ``--init``), then runs :func:`sb3_plume.experiments.dagger.dagger`
 in the training env of that config (its env settings; turbulence drawn per episode from ``--zeta-range``;
 ``--random-source`` also draws the source, which the navigator never reads; ``--wind-angle-range`` turns the
-mean wind by an angle drawn per episode, degrees). Writes OUT/model.zip,
+mean wind by an angle drawn per episode, degrees; ``--expert-kwargs`` is a JSON object of navigator
+constructor arguments, e.g. a setting tuned by scripts/tune_navigator.py; angles in radians). Writes OUT/model.zip,
 OUT/round<i>.zip after every round and OUT/dagger.json (settings, per-round log, wall time). Evaluate with
 ``sb3_plume evaluate --method rtd3 --model OUT/model.zip`` or scripts/validate_agents.py.
+
+``--self-imitation-rounds R`` follows DAgger with R rounds of
+:func:`sb3_plume.experiments.self_imitation.self_imitation` (``--episodes`` seeds per round, ``--steps``
+fitting steps; OUT/self<r>.zip after every round);
+``--no-dagger`` skips DAgger (with ``--init``, to continue a DAgger model).
 """
 
 from __future__ import annotations
@@ -27,6 +35,7 @@ import torch
 from sb3_plume.envs import PLUME_TRACKING_ID
 from sb3_plume.experiments.dagger import DaggerSettings, dagger
 from sb3_plume.experiments.policies import NAVIGATOR_METHODS, NavigatorPolicy, build_navigator, load_model
+from sb3_plume.experiments.self_imitation import SelfImitationSettings, self_imitation
 from sb3_plume.experiments.settings import load_hyperparams
 from sb3_plume.experiments.training import build_model, make_training_env, split_hyperparams
 
@@ -35,6 +44,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--method", default="surge-cast", choices=NAVIGATOR_METHODS)
+    parser.add_argument("--expert-kwargs", type=json.loads, default={},
+                        help="JSON object of the navigator's constructor arguments (angles in rad)")
     parser.add_argument("--config", type=Path, default=Path("zoo_configs/rtd3_recipe.yml"))
     parser.add_argument("--init", type=Path, default=None, help="start from this saved rtd3 model")
     parser.add_argument("--zeta-range", type=float, nargs=2, default=(2.0, 5.0), metavar=("LOW", "HIGH"))
@@ -46,10 +57,28 @@ def main() -> int:
     parser.add_argument("--batch-size", type=int, default=32)
     parser.add_argument("--expert-decay", type=float, default=0.5)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--no-dagger", action="store_true", help="skip DAgger (continue an --init model)")
+    parser.add_argument("--self-imitation-rounds", type=int, default=0)
+    parser.add_argument("--candidates", type=int, default=4)
+    parser.add_argument("--noise-std", type=float, default=0.3)
+    parser.add_argument("--min-gain", type=int, default=5)
     args = parser.parse_args()
+    if args.no_dagger and args.init is None:
+        parser.error("--no-dagger needs --init MODEL.zip (there is nothing to continue otherwise)")
     torch.set_num_threads(1)
     settings = DaggerSettings(args.iterations, args.episodes, args.steps, args.batch_size, args.expert_decay)
     settings.validate()
+    self_settings = None
+    if args.self_imitation_rounds:
+        self_settings = SelfImitationSettings(args.self_imitation_rounds, args.episodes, args.candidates,
+                                              args.noise_std, args.min_gain, args.steps, args.batch_size)
+        self_settings.validate()
+    if not isinstance(args.expert_kwargs, dict):
+        parser.error(f"--expert-kwargs {args.expert_kwargs!r}: needs a JSON object of navigator arguments")
+    try:
+        expert = NavigatorPolicy(build_navigator(args.method, **args.expert_kwargs))
+    except (TypeError, ValueError) as exc:
+        parser.error(f"--expert-kwargs {json.dumps(args.expert_kwargs)}: {exc}")
     # The config gives the task settings (and, without --init, the networks); DAgger steps one env.
     kwargs, env_kwargs, _ = split_hyperparams(load_hyperparams(args.config, "rtd3"))
     env_kwargs = {**env_kwargs, "zeta": float(args.zeta_range[0]), "zeta_range": tuple(args.zeta_range),
@@ -68,19 +97,27 @@ def main() -> int:
     started = time.perf_counter()
     rounds = []
 
-    def log(entry):
-        entry["wall_s"] = round(time.perf_counter() - started, 1)
-        rounds.append(entry)
-        model.save(args.out / f"round{entry['round']}.zip")
-        print(json.dumps(entry), flush=True)
+    def logger(stem):
+        def log(entry):
+            entry["wall_s"] = round(time.perf_counter() - started, 1)
+            (rounds if stem == "round" else self_rounds).append(entry)
+            model.save(args.out / f"{stem}{entry['round']}.zip")
+            print(json.dumps(entry), flush=True)
+        return log
 
-    expert = NavigatorPolicy(build_navigator(args.method))
-    dagger(model, expert, lambda: gym.make(PLUME_TRACKING_ID, **env_kwargs), settings, args.seed, log)
+    self_rounds = []
+    make_env = lambda: gym.make(PLUME_TRACKING_ID, **env_kwargs)  # noqa: E731
+    if not args.no_dagger:
+        dagger(model, expert, make_env, settings, args.seed, logger("round"))
+    if self_settings is not None:
+        self_imitation(model, expert, make_env, self_settings, args.seed, logger("self"))
     model.save(args.out / "model.zip")
     record = {"command": "python scripts/dagger_navigator.py " + " ".join(sys.argv[1:]), "method": args.method,
+              "expert_kwargs": args.expert_kwargs,
               "config": str(args.config), "init": None if args.init is None else str(args.init),
               "env_kwargs": {k: list(v) if isinstance(v, tuple) else v for k, v in env_kwargs.items()},
-              "settings": vars(settings), "seed": args.seed, "rounds": rounds,
+              "settings": None if args.no_dagger else vars(settings), "seed": args.seed, "rounds": rounds,
+              "self_imitation": None if self_settings is None else vars(self_settings), "self_rounds": self_rounds,
               "wall_s": round(time.perf_counter() - started, 1)}
     (args.out / "dagger.json").write_text(json.dumps(record, indent=1) + "\n")
     return 0

@@ -15,6 +15,7 @@ from sb3_plume.navigators import (
     InfotaxisNavigator,
     MothNavigator,
     SourceMap,
+    SurgeCastNavigator,
     ZigzagNavigator,
     wrap_angle,
 )
@@ -162,3 +163,33 @@ def test_padded_history_keeps_far_upwind_sources_after_an_early_detection():
     # the source has been emitting since before the robot started.
     assert far_mass[False] < 1e-9
     assert far_mass[True] > 0.3
+
+
+def _sensing(position, time, detected, since):
+    return {"position": np.array(position, dtype=float), "heading": 0.0, "wind": np.array([1.0, 0.0]),
+            "concentration": 0.0, "detected": detected, "time": float(time), "time_since_detection": float(since)}
+
+
+def test_surge_cast_wall_margin_turns_casts_and_surges_back_into_the_area():
+    # Plume lost 3 s ago near the crosswind wall y = -50: with the wind along +x the first cast leg (side +1)
+    # heads toward -y.
+    spec, walled = SurgeCastNavigator(), SurgeCastNavigator(wall_margin=6.0)
+    for nav in (spec, walled):
+        nav.reset(_sensing((50.0, -47.0), 0.0, True, 0.0))
+        nav.heading(_sensing((50.0, -47.0), 0.0, True, 0.0))
+    spec_heading = spec.heading(_sensing((50.0, -47.0), 3.0, False, 3.0))
+    walled_heading = walled.heading(_sensing((50.0, -47.0), 3.0, False, 3.0))
+    assert math.sin(spec_heading) < -0.9   # the spec's cast runs into the wall
+    assert math.sin(walled_heading) > 0.9  # the walled one casts the other way
+    # Surging with odour at the upwind wall x = 0: upwind would leave the area, so it casts across the wind.
+    for nav, upwind_expected in ((SurgeCastNavigator(), True), (SurgeCastNavigator(wall_margin=6.0), False)):
+        nav.reset(_sensing((3.0, 0.0), 0.0, True, 0.0))
+        psi = nav.heading(_sensing((3.0, 0.0), 0.0, True, 0.0))
+        assert (math.cos(psi) < -0.99) == upwind_expected
+        if not upwind_expected:
+            assert abs(math.sin(psi)) > 0.9
+
+
+def test_surge_cast_wall_margin_is_checked():
+    with pytest.raises(ValueError, match="wall_margin=60.0 m must be None or lie in"):
+        SurgeCastNavigator(wall_margin=60.0)

@@ -54,7 +54,7 @@ class RelabelledEpisode:
 
 
 def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert_probability: float,
-                       rng: np.random.Generator) -> list[RelabelledEpisode]:
+                       rng: np.random.Generator, action_noise_std: float = 0.0) -> list[RelabelledEpisode]:
     """One episode per reset seed, acting with the expert's action with probability ``expert_probability``
     per step and the model's otherwise, every step labelled by the expert.
 
@@ -63,9 +63,13 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
         :class:`~sb3_plume.experiments.policies.NavigatorPolicy`), called at every step so its state
         follows the executed trajectory
     :param env: a single Gymnasium env with the model's spaces
+    :param action_noise_std: std of Gaussian noise added to the model's (scaled, [-1, 1]) action when it acts,
+        clipped back to [-1, 1]; 0 = deterministic
     """
     if not (0.0 <= expert_probability <= 1.0):
         raise ValueError(f"expert_probability={expert_probability!r} must be in [0, 1]")
+    if not (0.0 <= action_noise_std <= 2.0):
+        raise ValueError(f"action_noise_std={action_noise_std!r} must be in [0, 2] (scaled action units)")
     for name in ("observation_space", "action_space"):
         env_shape, model_shape = getattr(env, name).shape, getattr(model, name).shape
         if env_shape != model_shape:
@@ -88,6 +92,10 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
                     executed = th.as_tensor(label, dtype=th.float32, device=policy.device)
                 else:
                     executed = policy.act(obs_tensor, states)
+                    if action_noise_std > 0:
+                        noise = rng.normal(0.0, action_noise_std, size=tuple(executed.shape))
+                        executed = (executed + th.as_tensor(noise, dtype=executed.dtype, device=policy.device)
+                                    ).clamp(-1.0, 1.0)
                 states = policy.advance(obs_tensor, executed, states)
             executed_np = executed.cpu().numpy().reshape(1, -1)
             obs, _, terminated, truncated, info = env.step(policy.unscale_action(executed_np)[0])

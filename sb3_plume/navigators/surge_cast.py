@@ -3,6 +3,11 @@
 Upwind while odour was sensed within ``lost_time`` s; otherwise crosswind casts of growing length,
 alternating sides, centred on the place the plume was lost; after ``max_casts`` fruitless casts, back to
 the zigzag.
+
+``wall_margin`` (off by default, so the baseline stays the spec's) keeps the robot inside the area: a
+cast leg that would cross a wall within ``wall_margin`` turns to the other side, and a surge that would
+reach the upwind wall turns into casting. The env ends an episode that leaves the area as a failure, and
+at high turbulence a quarter of surge-cast's failures are such exits (``docs/training.md``).
 """
 
 from __future__ import annotations
@@ -25,17 +30,24 @@ class SurgeCastNavigator(Navigator):
     :param max_casts: legs flown before giving up and zigzagging again
     :param cast_upwind: angle (rad) of a cast leg from pure crosswind, toward upwind (a slight upwind bias
         keeps the robot from drifting down the plume)
+    :param wall_margin: None (the spec's navigator), or the distance (m) from a wall at which a surge or cast
+        heading toward it is turned back into the area
     :param zigzag: keyword arguments of the find-plume :class:`ZigzagNavigator`
     """
 
     def __init__(self, x_range=(0.0, 100.0), y_range=(-50.0, 50.0), lost_time: float = 2.0,
                  first_cast: float = 4.0, cast_growth: float = 2.0, max_casts: int = 5,
-                 cast_upwind: float = math.radians(10.0), zigzag: dict[str, Any] | None = None) -> None:
+                 cast_upwind: float = math.radians(10.0), wall_margin: float | None = None,
+                 zigzag: dict[str, Any] | None = None) -> None:
         super().__init__(x_range, y_range)
         if not (lost_time > 0 and first_cast > 0 and cast_growth >= 1 and max_casts >= 1):
             raise ValueError("lost_time and first_cast must be > 0 s, cast_growth >= 1, max_casts >= 1")
         self.lost_time, self.first_cast, self.cast_growth = float(lost_time), float(first_cast), float(cast_growth)
         self.max_casts, self.cast_upwind = int(max_casts), float(cast_upwind)
+        half_side = 0.5 * min(self.x_range[1] - self.x_range[0], self.y_range[1] - self.y_range[0])
+        if wall_margin is not None and not 0.0 < wall_margin < half_side:
+            raise ValueError(f"wall_margin={wall_margin!r} m must be None or lie in (0, {half_side:g})")
+        self.wall_margin = None if wall_margin is None else float(wall_margin)
         self.zigzag = ZigzagNavigator(x_range, y_range, **(zigzag or {}))
         self.tracking = False
         self._cast = 0
@@ -55,7 +67,10 @@ class SurgeCastNavigator(Navigator):
         if not self.tracking:
             return self.zigzag.heading(info)
         if delta <= self.lost_time:
-            return upwind
+            if not self._toward_wall(info, upwind):
+                return upwind
+            # At the upwind wall the source is not further upwind: search across the wind.
+            self._cast, self._cast_end = max(self._cast, 1), t + self.first_cast
         if self._cast == 0 or t >= self._cast_end:
             if self._cast >= self.max_casts:
                 self.tracking = False
@@ -67,4 +82,17 @@ class SurgeCastNavigator(Navigator):
             self._side = -self._side if self._cast else 1
             self._cast += 1
             self._cast_end = t + length
-        return upwind + self._side * (math.pi / 2 - self.cast_upwind)
+        heading = upwind + self._side * (math.pi / 2 - self.cast_upwind)
+        if self._toward_wall(info, heading):
+            self._side = -self._side
+            heading = upwind + self._side * (math.pi / 2 - self.cast_upwind)
+        return heading
+
+    def _toward_wall(self, info: dict[str, Any], heading: float) -> bool:
+        """Whether ``heading`` (rad) leads out of the area within ``wall_margin`` m (never without a margin)."""
+        if self.wall_margin is None:
+            return False
+        x = float(info["position"][0]) + self.wall_margin * math.cos(heading)
+        y = float(info["position"][1]) + self.wall_margin * math.sin(heading)
+        (x0, x1), (y0, y1) = self.x_range, self.y_range
+        return not (x0 <= x <= x1 and y0 <= y <= y1)

@@ -52,7 +52,9 @@ def curriculum_provenance(run: Path, name: str, stage: int, meta: dict) -> list[
 def dagger_provenance(run: Path, name: str) -> list[str]:
     """README lines of a DAgger folder: the command, the env and the per-round log."""
     record = json.loads((run / "dagger.json").read_text())
-    lines = [f"# {name}", "", f"RecurrentTD3 actor taught by DAgger from the {record['method']} navigator "
+    expert_kwargs = record.get("expert_kwargs") or {}
+    arguments = f" with the arguments `{json.dumps(expert_kwargs)}`" if expert_kwargs else ""
+    lines = [f"# {name}", "", f"RecurrentTD3 actor taught by DAgger from the {record['method']} navigator{arguments} "
              f"(`{run}`, weights-only export; no RL: `sb3_plume.experiments.dagger`).", "", "Trained with:", "",
              f"    {record['command']}", "", f"Networks and task settings of `{record['config']}`; env keywords "
              f"`{json.dumps(record['env_kwargs'])}`; {record['wall_s'] / 60:.1f} min on one core.", "",

@@ -32,12 +32,31 @@ def test_evaluate_writes_json(tmp_path):
     ["--method", "moth", "--start", "150", "0"],
     ["--method", "moth", "--source", "20", "-70"],
     ["--method", "moth", "--episodes", "0"],
+    ["--method", "surge-cast", "--navigator-kwargs", '{"wall": 3}'],  # unknown argument
+    ["--method", "surge-cast", "--navigator-kwargs", '{"wall_margin": 90}'],  # out of range
+    ["--method", "surge-cast", "--navigator-kwargs", "[1"],  # not JSON
+    ["--method", "rtd3", "--navigator-kwargs", "{}"],  # not a hand-coded method
 ])
 def test_bad_input_one_line_no_traceback(args):
     proc = run_cli("evaluate", *args, "--no-progress")
     assert proc.returncode != 0
     assert "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+
+
+def test_navigator_kwargs_reach_the_navigator(tmp_path):
+    # A cast that turns back 6 m before a wall cannot leave the area where the spec's navigator does (trial seeds
+    # 0-4 from a start beside the crosswind wall, the source out of reach upwind of it).
+    outcomes = {}
+    for name, extra in (("spec", []), ("walls", ["--navigator-kwargs", '{"wall_margin": 6}'])):
+        out = tmp_path / f"{name}.json"
+        proc = run_cli("evaluate", "--method", "surge-cast", "--zeta", "5", "--start", "60", "-45", "--source", "10",
+                       "-40", "--episodes", "5", "--seed", "3", "--workers", "1", "--no-progress", "--no-trajectories",
+                       "--json", str(out), *extra)
+        assert proc.returncode == 0, proc.stderr
+        outcomes[name] = [t["outcome"] for t in json.loads(out.read_text())["trials"]]
+    assert "left_area" not in outcomes["walls"]
+    assert outcomes["walls"] != outcomes["spec"]
 
 
 def test_evaluate_without_model_uses_the_shipped_agent(tmp_path):

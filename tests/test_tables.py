@@ -19,6 +19,15 @@ def test_extra_row_parses_label_method_and_seed_models():
         ExtraRow.parse("no-method")
 
 
+def test_extra_row_of_a_navigator_keeps_its_json_arguments_whole():
+    row = ExtraRow.parse('Surge-cast, walls=surge-cast:{"wall_margin": 6, "lost_time": 3}')
+    assert (row.method, row.models) == ("surge-cast", ['{"wall_margin": 6, "lost_time": 3}'])  # not split at ","
+    with pytest.raises(ValueError, match="unexpected keyword argument 'wal'"):
+        ExtraRow.parse('x=surge-cast:{"wal": 6}')
+    with pytest.raises(ValueError, match="not a JSON object of surge-cast arguments"):
+        ExtraRow.parse("x=surge-cast:runs/model.zip")
+
+
 def test_tables_with_a_row_over_seeds(tmp_path):
     md, js = tmp_path / "t.md", tmp_path / "t.json"
     cmd = [sys.executable, "-m", "sb3_plume", "tables", "--methods", "surge-cast", "--zetas", "2", "--episodes", "2",

@@ -40,10 +40,29 @@ def add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-steps", type=float, default=TABLE_SECONDS, metavar="S",
                         help="time limit per trial in 1-s steps (default 400)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
+    parser.add_argument("--navigator-kwargs", default=None, metavar="JSON",
+                        help='constructor arguments of a hand-coded method as a JSON object, angles in rad, e.g. '
+                             '\'{"wall_margin": 6, "lost_time": 3}\' for surge-cast (default: its recorded parameters)')
+
+
+def navigator_kwargs(args: argparse.Namespace) -> dict:
+    """``--navigator-kwargs`` parsed and checked by building the navigator once (``ValueError`` naming it)."""
+    text = getattr(args, "navigator_kwargs", None)
+    if text is None:
+        return {}
+    from sb3_plume.experiments.policies import NAVIGATOR_METHODS
+    from sb3_plume.experiments.tables import navigator_arguments
+
+    if args.method not in NAVIGATOR_METHODS:
+        raise ValueError(f"--navigator-kwargs applies to the hand-coded methods ({', '.join(NAVIGATOR_METHODS)}), "
+                         f"not to {args.method!r}")
+
+    return navigator_arguments(text, "--navigator-kwargs", args.method)
 
 
 def protocol_from_args(args: argparse.Namespace, **overrides) -> tuple[PolicySpec, EvaluationConfig]:
     """The method and protocol the arguments describe, validated (``ValueError`` on a bad value)."""
+    kwargs = navigator_kwargs(args)
     model = args.model
     if model is None and args.method in MODEL_METHODS:
         from sb3_plume import pretrained
@@ -51,7 +70,7 @@ def protocol_from_args(args: argparse.Namespace, **overrides) -> tuple[PolicySpe
         model = pretrained.default_for(args.method)
         if model is not None:
             print(f"--model not given: using the shipped agent {model}", file=sys.stderr)
-    spec = PolicySpec(args.method, model_path=model)
+    spec = PolicySpec(args.method, model_path=model, kwargs=kwargs)
     spec.validate()
     settings = dict(
         zeta=args.zeta, mean_wind=tuple(args.mean_wind), max_seconds=args.max_steps, seed=args.seed,

@@ -15,7 +15,7 @@ from typing import Any
 
 from sb3_plume.experiments.aggregate import SeedStatistics, seed_statistics
 from sb3_plume.experiments.evaluation import EvaluationConfig, EvaluationResult, evaluate
-from sb3_plume.experiments.policies import MODEL_METHODS, PolicySpec
+from sb3_plume.experiments.policies import MODEL_METHODS, NAVIGATOR_METHODS, PolicySpec, build_navigator
 
 #: Tables I (zeta = 2) and II (zeta = 5) of the paper: successes out of 100, mean and std search time (s).
 PAPER_TABLES: dict[float, dict[str, tuple[int, float, float]]] = {
@@ -52,7 +52,8 @@ class TableRun:
 class ExtraRow:
     """An extra table row: ``method`` evaluated with each of ``models`` (one per seed), under ``label``.
 
-    ``seed_names`` (one per model, e.g. "seed 3") asks for per-seed rows and the bootstrap interval.
+    ``seed_names`` (one per model, e.g. "seed 3") asks for per-seed rows and the bootstrap interval. For a
+    hand-coded method, ``models`` holds one JSON object of its constructor arguments instead of paths.
     """
 
     label: str
@@ -62,12 +63,31 @@ class ExtraRow:
 
     @classmethod
     def parse(cls, text: str) -> ExtraRow:
-        """``"LABEL=METHOD:PATH[,PATH...]"`` -> ExtraRow (``ValueError`` naming the expected form)."""
+        """``"LABEL=METHOD:PATH[,PATH...]"`` or, for a hand-coded method, ``"LABEL=METHOD:{JSON arguments}"``
+        -> ExtraRow (``ValueError`` naming the expected form)."""
         label, sep, rest = text.partition("=")
         method, sep2, paths = rest.partition(":")
         if not (sep and sep2 and label and method and paths):
-            raise ValueError(f"--extra {text!r} must be LABEL=METHOD:PATH[,PATH...]")
+            raise ValueError(f"--extra {text!r} must be LABEL=METHOD:PATH[,PATH...] or LABEL=METHOD:{{JSON}}")
+        if method in NAVIGATOR_METHODS:
+            navigator_arguments(paths, f"--extra {text!r}", method)
+            return cls(label, method, [paths])
         return cls(label, method, paths.split(","))
+
+
+def navigator_arguments(text: str, where: str, method: str) -> dict[str, Any]:
+    """A hand-coded method's constructor arguments from a JSON object, checked by building it once."""
+    try:
+        kwargs = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{where}: {text!r} is not a JSON object of {method} arguments ({exc})") from exc
+    if not isinstance(kwargs, dict):
+        raise ValueError(f"{where}: {text!r} is not a JSON object of {method} arguments")
+    try:
+        build_navigator(method, **kwargs)
+    except TypeError as exc:
+        raise ValueError(f"{where}: {exc}") from exc
+    return kwargs
 
 
 def evaluate_extra_rows(rows: list[ExtraRow], zetas: tuple[float, ...], episodes: int, seed: int,
@@ -80,7 +100,9 @@ def evaluate_extra_rows(rows: list[ExtraRow], zetas: tuple[float, ...], episodes
             for path in row.models:
                 config = EvaluationConfig(episodes=episodes, zeta=zeta, seed=seed, workers=workers, progress=progress,
                                           keep_trajectories=False)
-                results.append(evaluate(PolicySpec(row.method, model_path=path), config, method=row.method))
+                spec = (PolicySpec(row.method, kwargs=navigator_arguments(path, row.label, row.method))
+                        if row.method in NAVIGATOR_METHODS else PolicySpec(row.method, model_path=path))
+                results.append(evaluate(spec, config, method=row.method))
             runs.append(TableRun(row.method, zeta, results[0] if len(results) == 1 else None, label=row.label,
                                  seed_results=results, seed_names=row.seed_names))
     return runs

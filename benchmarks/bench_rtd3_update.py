@@ -3,7 +3,8 @@
 A script, not a test: ``python benchmarks/bench_rtd3_update.py``. One torch thread. It measures the
 default configuration (separate RNNs for actor, Q1 and Q2; the actor loss recomputes Q1's memory
 with the updated critic) and each speed lever alone and combined: ``reuse_critic_memory``,
-``share_critic_rnn``, bf16 autocast of the recurrent passes (``autocast_dtype="bfloat16"``) and
+``share_critic_rnn``, bf16 autocast of the recurrent passes (``autocast_dtype="bfloat16"``) and of the MLP
+heads too (``autocast_heads=True``), and
 training windows (``sequence_length=48, burn_in=16``: 64-step sequences, batch 64 windows, i.e.
 3,072 loss steps against 6,400 padded steps of whole episodes), at hidden sizes 128 and 64, and RDPG.
 Results go to ``results/benchmarks.md`` (section ``rtd3_update``).
@@ -45,6 +46,7 @@ class PlumeShapedEnv(gym.Env):
 
 WINDOWS = dict(sequence_length=48, burn_in=16, batch_size=64)
 BF16 = dict(autocast_dtype="bfloat16")
+BF16_HEADS = dict(autocast_dtype="bfloat16", autocast_heads=True)  # the MLP heads in bf16 too
 
 
 def build(algo: type[RecurrentTD3], hidden: int, share: bool, reuse: bool, **kwargs) -> RecurrentTD3:
@@ -94,14 +96,18 @@ def main() -> None:
         ("RecurrentTD3", 128, False, False, WINDOWS, "+ windows 48 + 16"),
         ("RecurrentTD3", 128, False, True, BF16, "+ bf16 + reuse_critic_memory (paper architecture)"),
         ("RecurrentTD3", 128, False, True, {**BF16, **WINDOWS}, "+ bf16 + reuse + windows (paper architecture)"),
+        ("RecurrentTD3", 128, False, True, {**BF16_HEADS, **WINDOWS},
+         "+ bf16 heads + reuse + windows (paper architecture, rtd3.yml)"),
         ("RecurrentTD3", 128, True, True, {}, "+ share_critic_rnn + reuse_critic_memory"),
         ("RecurrentTD3", 128, True, True, {**BF16, **WINDOWS}, "+ share + reuse + bf16 + windows"),
         ("RecurrentTD3", 64, False, False, {}, "default"),
         ("RecurrentTD3", 64, True, True, {}, "+ share_critic_rnn + reuse_critic_memory"),
         ("RecurrentTD3", 64, True, True, BF16, "+ share + reuse + bf16"),
         ("RecurrentTD3", 64, True, True, {**BF16, **WINDOWS}, "+ share + reuse + bf16 + windows (rtd3_recipe.yml)"),
+        ("RecurrentTD3", 64, True, True, {**BF16_HEADS, **WINDOWS}, "+ share + reuse + bf16 heads + windows"),
         ("RDPG", 128, False, False, {}, "one critic, default"),
         ("RDPG", 128, False, True, {**BF16, **WINDOWS}, "one critic + reuse + bf16 + windows"),
+        ("RDPG", 128, False, True, {**BF16_HEADS, **WINDOWS}, "one critic + reuse + bf16 heads + windows"),
     ]
     load_before = os.getloadavg()[0]
     rows, best_128 = [], float("inf")

@@ -59,6 +59,8 @@ VARIANTS: dict[str, tuple[str, str, dict]] = {
     "rtd3.yml as shipped (all levers, fp32)": ("rtd3", PAPER, {"autocast_dtype": None}),
     "rtd3.yml as shipped (all levers, n_envs 16)": ("rtd3", PAPER, BATCHED_16),
     "rtd3.yml as shipped (all levers)": ("rtd3", PAPER, {}),
+    "rtd3.yml + bf16 heads": ("rtd3", PAPER, {"autocast_heads": True}),
+    "rtd3.yml + bf16 heads, n_envs 16": ("rtd3", PAPER, {"autocast_heads": True, **BATCHED_16}),
     "rtd3_recipe.yml (64 units, shared critic RNN, 4 updates/ep)": ("rtd3", "rtd3_recipe.yml", {}),
     "rdpg": ("rdpg", "rdpg.yml", {}),
     "td3": ("td3", "td3.yml", {}),

@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 import sys
 import time
 from pathlib import Path
@@ -112,7 +113,7 @@ def main() -> int:
     if self_settings is not None:
         self_imitation(model, expert, make_env, self_settings, args.seed, logger("self"))
     model.save(args.out / "model.zip")
-    record = {"command": "python scripts/dagger_navigator.py " + " ".join(sys.argv[1:]), "method": args.method,
+    record = {"command": "python scripts/dagger_navigator.py " + shlex.join(sys.argv[1:]), "method": args.method,
               "expert_kwargs": args.expert_kwargs,
               "config": str(args.config), "init": None if args.init is None else str(args.init),
               "env_kwargs": {k: list(v) if isinstance(v, tuple) else v for k, v in env_kwargs.items()},

@@ -21,7 +21,8 @@ def critic_loss_and_grads(model: RecurrentTD3, data) -> tuple[float, th.Tensor]:
     target = model._critic_targets(data)
     with model._rnn_precision():
         memories = [m[:-1] for m in model.critic.memory_sequences(data.observations, data.actions)]
-    current = model.critic(data.observations, data.actions, memories)
+    with model._head_precision():
+        current = [q.float() for q in model.critic(data.observations, data.actions, memories)]
     loss = sum(((q - target) ** 2 * data.mask).sum() for q in current) / data.mask.sum()
     loss.backward()
     return loss.item(), th.cat([p.grad.flatten() for p in model.critic.parameters()])
@@ -40,6 +41,32 @@ def test_bf16_loss_and_gradients_agree_with_fp32():
     assert abs(loss16 - loss32) <= 0.03 * abs(loss32)
     assert th.nn.functional.cosine_similarity(grad16, grad32, dim=0) > 0.99
     assert abs(grad16.norm() - grad32.norm()) <= 0.05 * grad32.norm()
+
+
+def test_bf16_heads_loss_and_gradients_agree_with_fp32():
+    model = make_model(policy_kwargs=dict(features_dim=32, rnn_hidden_size=32, net_arch=[32]), target_policy_noise=0.0)
+    model.learn(300)
+    data = model._time_major(model.replay_buffer.sample(16))
+    model.autocast_dtype, model.autocast_heads = None, False
+    loss32, grad32 = critic_loss_and_grads(model, data)
+    model.autocast_dtype, model.autocast_heads = "bfloat16", True
+    loss16, grad16 = critic_loss_and_grads(model, data)
+    # Every matmul of the update in bf16 now, the losses still fp32: the same bounds as the recurrent passes.
+    assert abs(loss16 - loss32) <= 0.03 * abs(loss32)
+    assert th.nn.functional.cosine_similarity(grad16, grad32, dim=0) > 0.99
+    assert abs(grad16.norm() - grad32.norm()) <= 0.05 * grad32.norm()
+
+
+def test_bf16_heads_learn_the_memory_task_and_reload(tmp_path):
+    model = train_cue_recall(0, sequence_length=4, burn_in=9, batch_size=64, autocast_dtype="bfloat16",
+                             autocast_heads=True)
+    mean_return, _ = evaluate_policy(model, make_vec_env(CueRecallEnv, seed=123), n_eval_episodes=20)
+    assert mean_return > -1.0
+    assert all(p.dtype == th.float32 for p in model.policy.parameters())
+    model.save(tmp_path / "model.zip")
+    loaded = RecurrentTD3.load(tmp_path / "model.zip")
+    assert loaded.autocast_heads is True
+    np.testing.assert_array_equal(rollout_actions(model), rollout_actions(loaded))
 
 
 def test_model_trained_in_bf16_saves_loads_and_predicts_in_fp32(tmp_path):
@@ -75,6 +102,8 @@ def test_gradient_steps_per_episode_sets_the_update_ratio():
 @pytest.mark.parametrize(("kwargs", "match"), [
     (dict(autocast_dtype="fp8"), "autocast_dtype='fp8'"),
     (dict(autocast_dtype="float16"), "needs a CUDA device"),
+    (dict(autocast_heads=True), "autocast_heads=True needs an autocast_dtype"),
+    (dict(autocast_dtype="bfloat16", autocast_heads="yes"), "autocast_heads='yes' must be True or False"),
     (dict(reward_scale=0.0), "reward_scale=0.0"),
     (dict(gradient_steps_per_episode=-1.0), "gradient_steps_per_episode=-1.0"),
     (dict(sequence_length=0), "sequence_length=0"),

@@ -47,6 +47,8 @@ class RDPG(RecurrentTD3):
     :param reward_scale: Rewards are multiplied by this in the critic targets
     :param gradient_steps_per_episode: If set, gradient steps per finished episode (see ``RecurrentTD3``)
     :param autocast_dtype: ``None``, ``"bfloat16"`` or ``"float16"`` (CUDA): mixed precision for the recurrent passes
+    :param autocast_heads: With ``autocast_dtype``, the MLP heads of the update under autocast too (see
+        ``RecurrentTD3``)
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
@@ -79,6 +81,7 @@ class RDPG(RecurrentTD3):
         reward_scale: float = 1.0,
         gradient_steps_per_episode: float | None = None,
         autocast_dtype: str | None = None,
+        autocast_heads: bool = False,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -112,6 +115,7 @@ class RDPG(RecurrentTD3):
             reward_scale=reward_scale,
             gradient_steps_per_episode=gradient_steps_per_episode,
             autocast_dtype=autocast_dtype,
+            autocast_heads=autocast_heads,
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,
             policy_kwargs=policy_kwargs,

@@ -92,6 +92,11 @@ class RecurrentTD3(TD3):
         gradient scaler): mixed precision for the recurrent passes of the update, the bulk of its
         cost. Master weights, optimizer states, the MLP heads, targets and losses stay fp32, and
         acting stays fp32, so a model trained with it saves, loads and predicts as any other
+    :param autocast_heads: With ``autocast_dtype``, run the MLP heads of the update (the Linear layers
+        of actor and critics, their targets included) under autocast as well; their outputs come back
+        fp32 before targets and losses are formed. The heads are about a third of an update's time on
+        CPU, so this makes updates faster still (``results/benchmarks.md``); it changes numerics, and
+        ``docs/training.md`` shows its learning probe
     :param demonstration_fraction: Share of every batch drawn from the demonstrations stored with
         :meth:`add_demonstrations` (0: none; RLPD samples half and half, DDPGfD keeps demonstrations in
         the replay). Without demonstrations stored, batches come from the replay buffer alone
@@ -147,6 +152,7 @@ class RecurrentTD3(TD3):
         reward_scale: float = 1.0,
         gradient_steps_per_episode: float | None = None,
         autocast_dtype: str | None = None,
+        autocast_heads: bool = False,
         demonstration_fraction: float = 0.0,
         bc_weight: float = 0.0,
         demonstration_buffer_size: int = 200_000,
@@ -205,6 +211,11 @@ class RecurrentTD3(TD3):
         if autocast_dtype not in AUTOCAST_DTYPES:
             raise ValueError(f"autocast_dtype={autocast_dtype!r} must be one of {list(AUTOCAST_DTYPES)}")
         self.autocast_dtype = autocast_dtype
+        if not isinstance(autocast_heads, bool):
+            raise ValueError(f"autocast_heads={autocast_heads!r} must be True or False")
+        if autocast_heads and autocast_dtype is None:
+            raise ValueError("autocast_heads=True needs an autocast_dtype ('bfloat16' or 'float16'); got None")
+        self.autocast_heads = autocast_heads
         if not (0.0 <= demonstration_fraction <= 1.0):
             raise ValueError(f"demonstration_fraction={demonstration_fraction!r} must be in [0, 1]")
         if not (bc_weight >= 0.0):
@@ -344,6 +355,10 @@ class RecurrentTD3(TD3):
             return contextlib.nullcontext()
         return th.autocast(device_type=th.device(self.device).type, dtype=dtype)
 
+    def _head_precision(self) -> contextlib.AbstractContextManager:
+        """Autocast for the MLP heads when ``autocast_heads`` is on; callers cast the outputs back to fp32."""
+        return self._rnn_precision() if getattr(self, "autocast_heads", False) else contextlib.nullcontext()
+
     def _critic_targets(self, data: EpisodicReplayBufferSamples) -> th.Tensor:
         """y_t = s r_t + γ (1 − d_t) min_j Q'_j(o_{t+1}, h_{t+1}, ã), ã = μ'(o_{t+1}, h_{t+1}) + clipped noise."""
         with th.no_grad():
@@ -351,12 +366,15 @@ class RecurrentTD3(TD3):
             with self._rnn_precision():
                 next_memory = self.actor_target.memory_sequence(data.observations, data.actions)[1:]
                 critic_memories = self.critic_target.memory_sequences(data.observations, data.actions)
-            next_actions = self.actor_target(data.next_observations, next_memory)
+            with self._head_precision():
+                next_actions = self.actor_target(data.next_observations, next_memory).float()
             if self.target_policy_noise > 0:
                 noise = th.randn_like(next_actions) * self.target_policy_noise
                 next_actions = next_actions + noise.clamp(-self.target_noise_clip, self.target_noise_clip)
             next_actions = next_actions.clamp(-1, 1)
-            next_q = self.critic_target(data.next_observations, next_actions, [m[1:] for m in critic_memories])
+            with self._head_precision():
+                next_q = [q.float() for q in self.critic_target(data.next_observations, next_actions,
+                                                                [m[1:] for m in critic_memories])]
             next_q_min = th.stack(next_q).min(dim=0).values
             return self.reward_scale * data.rewards + (1 - data.dones) * self.gamma * next_q_min
 
@@ -519,7 +537,8 @@ class RecurrentTD3(TD3):
             # Q_j(o_t, h_t, a_t): index t of each memory sequence summarises steps < t.
             with self._rnn_precision():
                 memories = [m[:-1] for m in self.critic.memory_sequences(data.observations, data.actions)]
-            current_q = self.critic(data.observations, data.actions, memories)
+            with self._head_precision():
+                current_q = [q.float() for q in self.critic(data.observations, data.actions, memories)]
             critic_loss = sum(((q - target_q) ** 2 * data.mask).sum() for q in current_q) / n_real_steps
             assert isinstance(critic_loss, th.Tensor)
             critic_losses.append(critic_loss.item())
@@ -530,7 +549,8 @@ class RecurrentTD3(TD3):
             if actor_turn and self._n_updates > self.critic_warmup_steps:
                 with self._rnn_precision():
                     actor_memory = self.actor.memory_sequence(data.observations, data.actions)[:-1]
-                pre_actions = self.actor.pre_activation(data.observations, actor_memory)
+                with self._head_precision():
+                    pre_actions = self.actor.pre_activation(data.observations, actor_memory).float()
                 actions = th.tanh(pre_actions)
                 # The critic memory reads replayed (o, a) only, never the actor's output, so it enters
                 # the actor loss detached: the actor loss cannot train the critic's RNN.
@@ -543,7 +563,8 @@ class RecurrentTD3(TD3):
                         q1_memory = self.critic.memories[0].sequence(history)[:-1]
                 # Frozen critic: gradients reach the actions only, none is computed for critic weights.
                 self.critic.requires_grad_(False)
-                q1 = self.critic.q1_forward(data.observations, actions, q1_memory)
+                with self._head_precision():
+                    q1 = self.critic.q1_forward(data.observations, actions, q1_memory).float()
                 self.critic.requires_grad_(True)
                 actor_loss = -(q1 * data.mask).sum() / n_real_steps
                 if self.bc_weight > 0 and is_demo is not None:

@@ -43,6 +43,7 @@ PAPER = "rtd3.yml"
 #: rtd3.yml with every speed lever off: the paper as the previous release ran it (one env, whole episodes
 #: of batch 32, fp32, Q1 memory recomputed, gradients clipped at 10).
 NO_LEVERS = {"n_envs": 1, "train_freq": [1, "episode"], "gradient_steps_per_episode": None, "autocast_dtype": None,
+             "autocast_heads": False,
              "reuse_critic_memory": False, "sequence_length": None, "burn_in": 0, "batch_size": 32,
              "max_grad_norm": 10.0}
 BATCHED_8 = {"n_envs": 8, "train_freq": [16, "step"], "gradient_steps_per_episode": 1.0}
@@ -56,11 +57,11 @@ VARIANTS: dict[str, tuple[str, str, dict]] = {
     "paper + windows 48+16": ("rtd3", PAPER, {**NO_LEVERS, **WINDOWS}),
     "paper + n_envs 8": ("rtd3", PAPER, {**NO_LEVERS, **BATCHED_8}),
     "paper + n_envs 16": ("rtd3", PAPER, {**NO_LEVERS, **BATCHED_16}),
-    "rtd3.yml as shipped (all levers, fp32)": ("rtd3", PAPER, {"autocast_dtype": None}),
+    "rtd3.yml as shipped (all levers, fp32)": ("rtd3", PAPER, {"autocast_dtype": None, "autocast_heads": False}),
     "rtd3.yml as shipped (all levers, n_envs 16)": ("rtd3", PAPER, BATCHED_16),
     "rtd3.yml as shipped (all levers)": ("rtd3", PAPER, {}),
-    "rtd3.yml + bf16 heads": ("rtd3", PAPER, {"autocast_heads": True}),
-    "rtd3.yml + bf16 heads, n_envs 16": ("rtd3", PAPER, {"autocast_heads": True, **BATCHED_16}),
+    "rtd3.yml, heads in fp32 (bf16 recurrent passes only)": ("rtd3", PAPER, {"autocast_heads": False}),
+    "rtd3.yml, heads in fp32, n_envs 16": ("rtd3", PAPER, {"autocast_heads": False, **BATCHED_16}),
     "rtd3_recipe.yml (64 units, shared critic RNN, 4 updates/ep)": ("rtd3", "rtd3_recipe.yml", {}),
     "rdpg": ("rdpg", "rdpg.yml", {}),
     "td3": ("td3", "td3.yml", {}),

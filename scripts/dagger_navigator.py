@@ -66,14 +66,22 @@ def main() -> int:
     args = parser.parse_args()
     if args.no_dagger and args.init is None:
         parser.error("--no-dagger needs --init MODEL.zip (there is nothing to continue otherwise)")
+    if args.no_dagger and not args.self_imitation_rounds:
+        parser.error("--no-dagger without --self-imitation-rounds R would train nothing")
+    if args.self_imitation_rounds < 0:
+        parser.error(f"--self-imitation-rounds {args.self_imitation_rounds}: must be >= 0")
     torch.set_num_threads(1)
     settings = DaggerSettings(args.iterations, args.episodes, args.steps, args.batch_size, args.expert_decay)
-    settings.validate()
     self_settings = None
     if args.self_imitation_rounds:
         self_settings = SelfImitationSettings(args.self_imitation_rounds, args.episodes, args.candidates,
                                               args.noise_std, args.min_gain, args.steps, args.batch_size)
-        self_settings.validate()
+    try:
+        settings.validate()
+        if self_settings is not None:
+            self_settings.validate()
+    except ValueError as exc:
+        parser.error(str(exc))
     if not isinstance(args.expert_kwargs, dict):
         parser.error(f"--expert-kwargs {args.expert_kwargs!r}: needs a JSON object of navigator arguments")
     try:

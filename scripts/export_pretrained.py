@@ -54,7 +54,8 @@ def dagger_provenance(run: Path, name: str) -> list[str]:
     record = json.loads((run / "dagger.json").read_text())
     expert_kwargs = record.get("expert_kwargs") or {}
     arguments = f" with the arguments `{json.dumps(expert_kwargs)}`" if expert_kwargs else ""
-    lines = [f"# {name}", "", f"RecurrentTD3 actor taught by DAgger from the {record['method']} navigator{arguments} "
+    taught = "taught by DAgger from" if record["rounds"] else "continued by self-imitation, labelled by"
+    lines = [f"# {name}", "", f"RecurrentTD3 actor {taught} the {record['method']} navigator{arguments} "
              f"(`{run}`, weights-only export; no RL: `sb3_plume.experiments.dagger`).", "", "Trained with:", "",
              f"    {record['command']}", "", f"Networks and task settings of `{record['config']}`; env keywords "
              f"`{json.dumps(record['env_kwargs'])}`; {record['wall_s'] / 60:.1f} min on one core.", "",
@@ -62,6 +63,12 @@ def dagger_provenance(run: Path, name: str) -> list[str]:
     for entry in record["rounds"]:
         lines.append(f"| {entry['round']} | {entry['expert_probability']:.3g} | {entry['episodes']} | "
                      f"{100 * entry['success']:.0f}% |")
+    if record.get("self_rounds"):  # then self-imitation (sb3_plume.experiments.self_imitation)
+        lines += ["", f"Then self-imitation, settings `{json.dumps(record['self_imitation'])}`:", "",
+                  "| round | seeds | deterministic runs at the source | seeds a noisy run improved |",
+                  "|---|---|---|---|"]
+        lines += [f"| {e['round']} | {e['episodes']} | {100 * e['success']:.0f}% | {100 * e['improved']:.0f}% |"
+                  for e in record["self_rounds"]]
     return lines
 
 

@@ -25,8 +25,9 @@ import sys
 import time
 from pathlib import Path
 
+from sb3_plume.experiments.evaluation import TABLE_SECONDS as MAX_SECONDS
 from sb3_plume.experiments.evaluation import EvaluationConfig, evaluate
-from sb3_plume.experiments.policies import NAVIGATOR_METHODS, PolicySpec
+from sb3_plume.experiments.policies import NAVIGATOR_METHODS, PolicySpec, build_navigator
 
 
 def navigator_kwargs(setting: dict[str, float]) -> dict[str, float]:
@@ -47,10 +48,11 @@ def evaluate_setting(method: str, setting: dict[str, float], cells: list[tuple[f
         result = evaluate(spec, config)
         results[f"zeta {zeta:g}, wind {angle:+g}"] = {"successes": result.successes,
                                                       "mean_search_time": result.mean_search_time}
-    times = [c["mean_search_time"] for c in results.values() if c["mean_search_time"] is not None]
+    # A cell without a success counts at the time limit, so failing a whole cell never looks fast.
+    times = [c["mean_search_time"] if c["mean_search_time"] is not None else MAX_SECONDS for c in results.values()]
     return {"setting": dict(setting), "cells": results,
             "successes": sum(c["successes"] for c in results.values()),
-            "mean_time": sum(times) / max(len(times), 1)}
+            "mean_time": sum(times) / len(times)}
 
 
 def better(a: dict, b: dict | None, time_weight: float = 0.0) -> bool:
@@ -68,7 +70,8 @@ def main() -> int:
     parser.add_argument("--zetas", nargs="+", type=float, default=[2.0, 5.0])
     parser.add_argument("--wind-angles", nargs="+", type=float, default=[0.0])
     parser.add_argument("--episodes", type=int, default=150)
-    parser.add_argument("--seed", type=int, default=20_000)
+    parser.add_argument("--seed", type=int, default=30_000,
+                        help="trial seeds (default 30000: disjoint from validate_agents.py's 20000 and the Table's)")
     parser.add_argument("--passes", type=int, default=1)
     parser.add_argument("--time-weight", type=float, default=0.0,
                         help="successes one second of mean search time is worth in the score")
@@ -79,12 +82,36 @@ def main() -> int:
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--out", type=Path, required=True)
     args = parser.parse_args()
+    if args.episodes < 1:
+        parser.error(f"--episodes {args.episodes}: needs at least 1 trial per cell")
+
+    def number(text: str, where: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            parser.error(f"{where}: {text!r} is not a number")
+        if not math.isfinite(value):
+            parser.error(f"{where}: {text!r} must be finite")
+        return value
+
     grid = {}
     for entry in args.param:
         if len(entry) < 2:
             parser.error(f"--param {entry[0]} needs at least one value")
-        grid[entry[0]] = [float(v) for v in entry[1:]]
-    current = {k: float(v) for k, v in (item.split("=", 1) for item in args.start)}
+        grid[entry[0]] = [number(v, f"--param {entry[0]}") for v in entry[1:]]
+    current = {}
+    for item in args.start:
+        name, sep, value = item.partition("=")
+        if not sep:
+            parser.error(f"--start {item!r} must be NAME=VALUE")
+        current[name] = number(value, f"--start {name}")
+    # Every setting the search can reach must build, so a typo fails now and not an hour in.
+    for name, values in grid.items():
+        for value in values:
+            try:
+                build_navigator(args.method, **navigator_kwargs({**current, name: value}))
+            except (TypeError, ValueError) as exc:
+                parser.error(f"--param {name} {value:g}: {exc}")
     cells = [(z, a) for a in args.wind_angles for z in args.zetas]
 
     started = time.perf_counter()

@@ -45,8 +45,8 @@ def test_bad_input_one_line_no_traceback(args):
 
 
 def test_navigator_kwargs_reach_the_navigator(tmp_path):
-    # A cast that turns back 6 m before a wall cannot leave the area where the spec's navigator does (trial seeds
-    # 0-4 from a start beside the crosswind wall, the source out of reach upwind of it).
+    # Casts that turn back 6 m before a crosswind wall keep the robot inside where the spec's navigator leaves
+    # (trial seeds 0-4 from a start beside the crosswind wall y = -50, the source upwind along it).
     outcomes = {}
     for name, extra in (("spec", []), ("walls", ["--navigator-kwargs", '{"wall_margin": 6}'])):
         out = tmp_path / f"{name}.json"

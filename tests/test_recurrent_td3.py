@@ -133,6 +133,9 @@ def test_rdpg_is_one_critic_without_smoothing():
     assert len(model.critic.q_networks) == 1 and len(model.critic_target.q_networks) == 1
     assert model.policy_delay == 1 and model.target_policy_noise == 0.0
     assert model._n_updates > 0
+    # The caller's policy_kwargs are left as they were: a RecurrentTD3 built from them keeps its twin critics.
+    assert "n_critics" not in TINY
+    assert len(make_model().critic.q_networks) == 2
 
 
 def test_gru_option():

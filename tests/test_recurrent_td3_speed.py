@@ -57,6 +57,27 @@ def test_bf16_heads_loss_and_gradients_agree_with_fp32():
     assert abs(grad16.norm() - grad32.norm()) <= 0.05 * grad32.norm()
 
 
+@pytest.mark.parametrize("heads", [False, True])
+def test_train_runs_the_heads_in_bf16_only_with_autocast_heads(heads):
+    model = make_model(autocast_dtype="bfloat16", autocast_heads=heads, learning_starts=20)
+    model.learn(60)
+    seen, losses = {}, []
+    # A forward hook that returns a value replaces the output: record and return None.
+    hooks = [module.register_forward_hook(lambda m, i, out, name=name: seen.setdefault(name, out.dtype) and None)
+             for name, module in [("critic head", model.critic.q_networks[0].head[-1]),
+                                  ("critic target head", model.critic_target.q_networks[-1].head[-1]),
+                                  ("actor head", model.actor.head[0][-1]),
+                                  ("actor target head", model.actor_target.head[0][-1])]]
+    step = model._step
+    model._step = lambda optimizer, module, loss: (losses.append(loss.dtype), step(optimizer, module, loss))[1]
+    model.train(gradient_steps=2, batch_size=4)
+    for hook in hooks:
+        hook.remove()
+    expected = th.bfloat16 if heads else th.float32
+    assert seen and all(dtype == expected for dtype in seen.values()), seen
+    assert losses and all(dtype == th.float32 for dtype in losses)  # the losses themselves stay fp32
+
+
 def test_bf16_heads_learn_the_memory_task_and_reload(tmp_path):
     model = train_cue_recall(0, sequence_length=4, burn_in=9, batch_size=64, autocast_dtype="bfloat16",
                              autocast_heads=True)

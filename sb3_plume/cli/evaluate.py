@@ -105,5 +105,8 @@ def run(args: argparse.Namespace) -> int:
     result = evaluate(spec, config)
     print(result.summary())
     if args.json is not None:
-        args.json.write_text(json.dumps(result.to_dict(), indent=1))
+        data = result.to_dict()
+        if spec.kwargs:  # a navigator run with other than its recorded parameters says so
+            data["navigator_kwargs"] = spec.kwargs
+        args.json.write_text(json.dumps(data, indent=1))
     return 0

@@ -19,7 +19,9 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--methods", nargs="*", default=["moth", "bayesian", "td3", "rdpg", "rtd3"],
                         help="methods to include (default: the paper's five; none: only --extra and --runs rows)")
     parser.add_argument("--extra", action="append", default=[], metavar="LABEL=METHOD:PATH[,PATH...]",
-                        help="an extra row: a method with one model, or several (seeds: mean ± std over them)")
+                        help="an extra row: a method with one model, or several (seeds: mean ± std over them); "
+                             "for a hand-coded method LABEL=METHOD:{JSON arguments}, e.g. "
+                             "'Walls=surge-cast:{\"wall_margin\": 6}'")
     parser.add_argument("--runs", action="append", default=[], metavar="DIR",
                         help="a row per algorithm of the <algo>_seed<S> runs in DIR (e.g. a sweep's --output): "
                              "mean ± std and 95%% bootstrap interval over seeds, then one row per seed")

@@ -78,6 +78,20 @@ def select_episode(deterministic: RelabelledEpisode, noisy: list[RelabelledEpiso
     return deterministic, False
 
 
+class _NoLabels:
+    """Stands in for the teacher in the noisy runs, whose labels are never used (a winner keeps its own
+    actions): a navigator such as infotaxis would otherwise be asked K times per step for nothing."""
+
+    def __init__(self, action_space: gym.spaces.Box) -> None:
+        self.zeros = np.zeros(action_space.shape, dtype=np.float32)
+
+    def reset(self, obs, info) -> None:
+        pass
+
+    def act(self, obs, info) -> np.ndarray:
+        return self.zeros
+
+
 def self_imitation(model, teacher, make_env: Callable[[], gym.Env], settings: SelfImitationSettings, seed: int,
                    log: Callable[[dict[str, Any]], None] | None = None) -> list[RelabelledEpisode]:
     """Rounds of best-of-K rollouts and fits; returns the dataset.
@@ -89,6 +103,7 @@ def self_imitation(model, teacher, make_env: Callable[[], gym.Env], settings: Se
     settings.validate()
     rng = np.random.default_rng(seed)
     env = make_env()
+    no_labels = _NoLabels(env.action_space)
     dataset: list[RelabelledEpisode] = []
     try:
         for r in range(settings.rounds):
@@ -96,7 +111,7 @@ def self_imitation(model, teacher, make_env: Callable[[], gym.Env], settings: Se
             for k in range(settings.episodes):
                 reset_seed = episode_seed(seed, SELF_IMITATION_ENV_INDEX + r, k)
                 deterministic = rollout_relabelled(model, teacher, env, [reset_seed], 0.0, rng)[0]
-                noisy = rollout_relabelled(model, teacher, env, [reset_seed] * settings.candidates, 0.0, rng,
+                noisy = rollout_relabelled(model, no_labels, env, [reset_seed] * settings.candidates, 0.0, rng,
                                            action_noise_std=settings.noise_std)
                 episode, was_improved = select_episode(deterministic, noisy, settings.min_gain)
                 dataset.append(episode)

@@ -4,10 +4,14 @@ Upwind while odour was sensed within ``lost_time`` s; otherwise crosswind casts 
 alternating sides, centred on the place the plume was lost; after ``max_casts`` fruitless casts, back to
 the zigzag.
 
-``wall_margin`` (off by default, so the baseline stays the spec's) keeps the robot inside the area: a
+``wall_margin`` (off by default, so the baseline stays the spec's) turns the robot back from the walls: a
 cast leg that would cross a wall within ``wall_margin`` turns to the other side, and a surge that would
 reach the upwind wall turns into casting. The env ends an episode that leaves the area as a failure, and
-at high turbulence a quarter of surge-cast's failures are such exits (``docs/training.md``).
+at high turbulence a quarter of surge-cast's failures are such exits (``docs/training.md``). It is a
+heuristic, not a guarantee: within about ``wall_margin * sin(cast_upwind)`` of the upwind wall, or in a
+corner, both cast sides lead out and the robot can still leave (2 of 150 validation trials at zeta 5 with
+6 m). Keep ``wall_margin`` below ``SOURCE_MARGIN + success_radius`` (8 m), or a surge stops short of a
+source near the upwind wall.
 """
 
 from __future__ import annotations

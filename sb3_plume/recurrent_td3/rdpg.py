@@ -125,6 +125,7 @@ class RDPG(RecurrentTD3):
             _init_setup_model=False,
         )
         if "n_critics" not in self.policy_kwargs:
-            self.policy_kwargs["n_critics"] = 1
+            # A copy: SB3 keeps the caller's dict, which may be shared with other models (e.g. a RecurrentTD3).
+            self.policy_kwargs = {**self.policy_kwargs, "n_critics": 1}
         if _init_setup_model:
             self._setup_model()

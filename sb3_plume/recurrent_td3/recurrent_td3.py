@@ -214,7 +214,9 @@ class RecurrentTD3(TD3):
         if not isinstance(autocast_heads, bool):
             raise ValueError(f"autocast_heads={autocast_heads!r} must be True or False")
         if autocast_heads and autocast_dtype is None:
-            raise ValueError("autocast_heads=True needs an autocast_dtype ('bfloat16' or 'float16'); got None")
+            raise ValueError("autocast_heads=True needs an autocast_dtype ('bfloat16' or 'float16'); got None "
+                             "(to switch mixed precision off in a config such as rtd3.yml, set autocast_heads "
+                             "false too)")
         self.autocast_heads = autocast_heads
         if not (0.0 <= demonstration_fraction <= 1.0):
             raise ValueError(f"demonstration_fraction={demonstration_fraction!r} must be in [0, 1]")

@@ -35,7 +35,13 @@ import torch
 
 from sb3_plume.envs import PLUME_TRACKING_ID
 from sb3_plume.experiments.dagger import DaggerSettings, dagger
-from sb3_plume.experiments.policies import NAVIGATOR_METHODS, NavigatorPolicy, build_navigator, load_model
+from sb3_plume.experiments.policies import (
+    NAVIGATOR_METHODS,
+    NavigatorPolicy,
+    build_navigator,
+    load_model,
+    navigator_arguments,
+)
 from sb3_plume.experiments.self_imitation import SelfImitationSettings, self_imitation
 from sb3_plume.experiments.settings import load_hyperparams
 from sb3_plume.experiments.training import build_model, make_training_env, split_hyperparams
@@ -45,7 +51,7 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True)
     parser.add_argument("--method", default="surge-cast", choices=NAVIGATOR_METHODS)
-    parser.add_argument("--expert-kwargs", type=json.loads, default={},
+    parser.add_argument("--expert-kwargs", default=None, metavar="JSON",
                         help="JSON object of the navigator's constructor arguments (angles in rad)")
     parser.add_argument("--config", type=Path, default=Path("zoo_configs/rtd3_recipe.yml"))
     parser.add_argument("--init", type=Path, default=None, help="start from this saved rtd3 model")
@@ -82,12 +88,12 @@ def main() -> int:
             self_settings.validate()
     except ValueError as exc:
         parser.error(str(exc))
-    if not isinstance(args.expert_kwargs, dict):
-        parser.error(f"--expert-kwargs {args.expert_kwargs!r}: needs a JSON object of navigator arguments")
     try:
-        expert = NavigatorPolicy(build_navigator(args.method, **args.expert_kwargs))
-    except (TypeError, ValueError) as exc:
-        parser.error(f"--expert-kwargs {json.dumps(args.expert_kwargs)}: {exc}")
+        expert_kwargs = {} if args.expert_kwargs is None else navigator_arguments(args.expert_kwargs,
+                                                                                   "--expert-kwargs", args.method)
+    except ValueError as exc:
+        parser.error(str(exc))
+    expert = NavigatorPolicy(build_navigator(args.method, **expert_kwargs))
     # The config gives the task settings (and, without --init, the networks); DAgger steps one env.
     kwargs, env_kwargs, _ = split_hyperparams(load_hyperparams(args.config, "rtd3"))
     env_kwargs = {**env_kwargs, "zeta": float(args.zeta_range[0]), "zeta_range": tuple(args.zeta_range),
@@ -122,7 +128,7 @@ def main() -> int:
         self_imitation(model, expert, make_env, self_settings, args.seed, logger("self"))
     model.save(args.out / "model.zip")
     record = {"command": "python scripts/dagger_navigator.py " + shlex.join(sys.argv[1:]), "method": args.method,
-              "expert_kwargs": args.expert_kwargs,
+              "expert_kwargs": expert_kwargs,
               "config": str(args.config), "init": None if args.init is None else str(args.init),
               "env_kwargs": {k: list(v) if isinstance(v, tuple) else v for k, v in env_kwargs.items()},
               "settings": None if args.no_dagger else vars(settings), "seed": args.seed, "rounds": rounds,

@@ -50,8 +50,7 @@ def navigator_kwargs(args: argparse.Namespace) -> dict:
     text = getattr(args, "navigator_kwargs", None)
     if text is None:
         return {}
-    from sb3_plume.experiments.policies import NAVIGATOR_METHODS
-    from sb3_plume.experiments.tables import navigator_arguments
+    from sb3_plume.experiments.policies import NAVIGATOR_METHODS, navigator_arguments
 
     if args.method not in NAVIGATOR_METHODS:
         raise ValueError(f"--navigator-kwargs applies to the hand-coded methods ({', '.join(NAVIGATOR_METHODS)}), "

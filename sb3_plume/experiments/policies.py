@@ -9,6 +9,7 @@ Stable-Baselines3 models read ``obs`` and, when recurrent, carry their hidden st
 from __future__ import annotations
 
 import inspect
+import json
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -134,6 +135,30 @@ def build_navigator(method: str, **kwargs: Any):
     classes = {"moth": "MothNavigator", "surge-cast": "SurgeCastNavigator", "bayesian": "BayesianNavigator",
                "infotaxis": "InfotaxisNavigator", "zigzag": "ZigzagNavigator"}
     return getattr(navigators, classes[method])(**kwargs)
+
+
+def _no_constant(name: str):
+    raise ValueError(f"{name} is not an accepted value (numbers must be finite)")
+
+
+def navigator_arguments(text: str, where: str, method: str) -> dict[str, Any]:
+    """A hand-coded method's constructor arguments from a JSON object, checked by building it once.
+
+    :param text: the JSON object, e.g. ``'{"wall_margin": 6}'`` (angles in rad)
+    :param where: what to name in an error (the option or table row the text came from)
+    :param method: one of :data:`NAVIGATOR_METHODS`
+    """
+    try:
+        kwargs = json.loads(text, parse_constant=_no_constant)
+    except ValueError as exc:  # JSONDecodeError is a ValueError, as is a NaN or Infinity
+        raise ValueError(f"{where}: {text!r} is not a JSON object of {method} arguments ({exc})") from exc
+    if not isinstance(kwargs, dict):
+        raise ValueError(f"{where}: {text!r} is not a JSON object of {method} arguments")
+    try:
+        build_navigator(method, **kwargs)
+    except (TypeError, ValueError, OverflowError) as exc:
+        raise ValueError(f"{where}: {exc}") from exc
+    return kwargs
 
 
 def load_model(method: str, path: str):

@@ -15,7 +15,7 @@ from typing import Any
 
 from sb3_plume.experiments.aggregate import SeedStatistics, seed_statistics
 from sb3_plume.experiments.evaluation import EvaluationConfig, EvaluationResult, evaluate
-from sb3_plume.experiments.policies import MODEL_METHODS, NAVIGATOR_METHODS, PolicySpec, build_navigator
+from sb3_plume.experiments.policies import MODEL_METHODS, NAVIGATOR_METHODS, PolicySpec, navigator_arguments
 
 #: Tables I (zeta = 2) and II (zeta = 5) of the paper: successes out of 100, mean and std search time (s).
 PAPER_TABLES: dict[float, dict[str, tuple[int, float, float]]] = {
@@ -73,30 +73,6 @@ class ExtraRow:
             navigator_arguments(paths, f"--extra {text!r}", method)
             return cls(label, method, [paths])
         return cls(label, method, paths.split(","))
-
-
-def _no_constant(name: str):
-    raise ValueError(f"{name} is not an accepted value (numbers must be finite)")
-
-
-def navigator_arguments(text: str, where: str, method: str) -> dict[str, Any]:
-    """A hand-coded method's constructor arguments from a JSON object, checked by building it once.
-
-    :param text: the JSON object, e.g. ``'{"wall_margin": 6}'`` (angles in rad)
-    :param where: what to name in an error (the option or table row the text came from)
-    :param method: one of :data:`~sb3_plume.experiments.policies.NAVIGATOR_METHODS`
-    """
-    try:
-        kwargs = json.loads(text, parse_constant=_no_constant)
-    except ValueError as exc:  # JSONDecodeError is a ValueError, as is a NaN or Infinity
-        raise ValueError(f"{where}: {text!r} is not a JSON object of {method} arguments ({exc})") from exc
-    if not isinstance(kwargs, dict):
-        raise ValueError(f"{where}: {text!r} is not a JSON object of {method} arguments")
-    try:
-        build_navigator(method, **kwargs)
-    except (TypeError, ValueError, OverflowError) as exc:
-        raise ValueError(f"{where}: {exc}") from exc
-    return kwargs
 
 
 def evaluate_extra_rows(rows: list[ExtraRow], zetas: tuple[float, ...], episodes: int, seed: int,

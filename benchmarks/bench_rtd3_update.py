@@ -6,7 +6,9 @@ with the updated critic) and each speed lever alone and combined: ``reuse_critic
 ``share_critic_rnn``, bf16 autocast of the recurrent passes (``autocast_dtype="bfloat16"``) and of the MLP
 heads too (``autocast_heads=True``), and
 training windows (``sequence_length=48, burn_in=16``: 64-step sequences, batch 64 windows, i.e.
-3,072 loss steps against 6,400 padded steps of whole episodes), at hidden sizes 128 and 64, and RDPG.
+3,072 loss steps against 6,400 padded steps of whole episodes), at hidden sizes 128 and 64, and RDPG, and
+``rtd3.yml`` with its memory tensors cast to fp32 between the RNNs and the bf16 heads (what sessions up
+to 7 ran) beside the bf16 ones it keeps now. The rows take turns, one update each per round.
 Results go to ``results/benchmarks.md`` (section ``rtd3_update``).
 """
 
@@ -70,15 +72,28 @@ def build(algo: type[RecurrentTD3], hidden: int, share: bool, reuse: bool, **kwa
     return model
 
 
-def time_update(model: RecurrentTD3, repeats: int) -> tuple[float, float]:
-    """(min, median) milliseconds of one ``train(gradient_steps=1)`` call, sampling included."""
-    model.train(gradient_steps=1, batch_size=model.batch_size)  # warm-up (allocations, oneDNN primitives)
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
+class FP32MemoryTD3(RecurrentTD3):
+    """RecurrentTD3 whose recurrent passes return fp32 under bf16 heads too (sessions 7 and before), for the
+    same-process comparison with the bf16 memory tensors that ``autocast_heads`` now keeps."""
+
+    _fp32_memory = True
+
+
+def time_updates(models: list[RecurrentTD3], repeats: int) -> list[tuple[float, float]]:
+    """(min, median) milliseconds of one ``train(gradient_steps=1)`` call per model, sampling included.
+
+    The models take turns, one update each per round, so a slow spell of the shared machine falls on
+    every row alike instead of on whichever row ran at the time.
+    """
+    for model in models:  # warm-up (allocations, oneDNN primitives)
         model.train(gradient_steps=1, batch_size=model.batch_size)
-        times.append(time.perf_counter() - start)
-    return 1e3 * min(times), 1e3 * float(np.median(times))
+    times: list[list[float]] = [[] for _ in models]
+    for _ in range(repeats):
+        for model, row in zip(models, times, strict=True):
+            start = time.perf_counter()
+            model.train(gradient_steps=1, batch_size=model.batch_size)
+            row.append(time.perf_counter() - start)
+    return [(1e3 * min(row), 1e3 * float(np.median(row))) for row in times]
 
 
 def main() -> None:
@@ -98,6 +113,8 @@ def main() -> None:
         ("RecurrentTD3", 128, False, True, {**BF16, **WINDOWS}, "+ bf16 + reuse + windows (paper architecture)"),
         ("RecurrentTD3", 128, False, True, {**BF16_HEADS, **WINDOWS},
          "+ bf16 heads + reuse + windows (paper architecture, rtd3.yml)"),
+        ("FP32MemoryTD3", 128, False, True, {**BF16_HEADS, **WINDOWS},
+         "the same, memory tensors cast to fp32 between RNN and heads (sessions 7 and before)"),
         ("RecurrentTD3", 128, True, True, {}, "+ share_critic_rnn + reuse_critic_memory"),
         ("RecurrentTD3", 128, True, True, {**BF16, **WINDOWS}, "+ share + reuse + bf16 + windows"),
         ("RecurrentTD3", 64, False, False, {}, "default"),
@@ -112,9 +129,10 @@ def main() -> None:
     load_before = os.getloadavg()[0]
     rows, best_128 = [], float("inf")
     best_64 = float("inf")
-    for name, hidden, share, reuse, kwargs, label in configs:
-        algo = RDPG if name == "RDPG" else RecurrentTD3
-        best, median = time_update(build(algo, hidden, share, reuse, **kwargs), args.repeats)
+    algos = {"RecurrentTD3": RecurrentTD3, "FP32MemoryTD3": FP32MemoryTD3, "RDPG": RDPG}
+    models = [build(algos[name], hidden, share, reuse, **kwargs) for name, hidden, share, reuse, kwargs, _ in configs]
+    timings = time_updates(models, args.repeats)
+    for (name, hidden, share, _, _, label), (best, median) in zip(configs, timings, strict=True):
         rows.append(f"| {name} | {hidden} | {label} | {best:.0f} | {median:.0f} |")
         if name == "RecurrentTD3" and hidden == 128 and not share:
             best_128 = min(best_128, median)
@@ -127,7 +145,8 @@ def main() -> None:
         [
             f"One gradient update (sample + critic step + actor step + polyak) on N = {N_EPISODES} "
             f"full-length episodes of T = {T} steps, obs 5, action 1, one torch thread, "
-            f"{args.repeats} repeats after a warm-up (windows rows: 64 windows of 48 loss steps after a 16-step "
+            f"{args.repeats} rounds after a warm-up, the rows taking turns within each round (windows rows: 64 "
+            f"windows of 48 loss steps after a 16-step "
             f"burn-in). Targets: ≤ {TARGET_MS:.0f} ms with the paper's architecture (hidden 128, separate "
             f"critic RNNs); ≤ {FAST_TARGET_MS:.0f} ms for the fastest recommended configuration.",
             "",

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 import torch as th
@@ -76,6 +78,41 @@ def test_train_runs_the_heads_in_bf16_only_with_autocast_heads(heads):
     expected = th.bfloat16 if heads else th.float32
     assert seen and all(dtype == expected for dtype in seen.values()), seen
     assert losses and all(dtype == th.float32 for dtype in losses)  # the losses themselves stay fp32
+
+
+def test_bf16_heads_keep_the_memory_in_bf16_and_update_as_with_fp32_memory():
+    """Under ``autocast_heads`` the RNN outputs reach the heads in bf16, skipping the fp32 round trip.
+
+    The heads would cast an fp32 memory back to bf16, and bf16 -> fp32 -> bf16 is exact, so the update is the
+    same as with fp32 memory tensors; only the copies are saved.
+    """
+    model = make_model(autocast_dtype="bfloat16", autocast_heads=True, learning_starts=20, policy_delay=1)
+    model.learn(60)
+    reference = copy.deepcopy(model)
+    reference.__class__ = type("FP32MemoryTD3", (RecurrentTD3,), {"_fp32_memory": True})
+    memory_dtypes, gradients = {}, {}
+    for name, m in (("bf16 memory", model), ("fp32 memory", reference)):
+        hook = m.critic.q_networks[0].register_forward_pre_hook(
+            lambda module, args, name=name: memory_dtypes.setdefault(name, args[2].dtype) and None)
+        grads, step = gradients.setdefault(name, []), m._step
+
+        def recording_step(optimizer, module, loss, grads=grads, step=step):
+            norm = step(optimizer, module, loss)
+            grads.append(th.cat([p.grad.flatten() for p in module.parameters() if p.grad is not None]))
+            return norm
+
+        m._step = recording_step
+        np.random.seed(0)  # noqa: NPY002 (the replay buffer samples with NumPy's global generator, as SB3's)
+        th.manual_seed(0)
+        m.train(gradient_steps=2, batch_size=4)
+        hook.remove()
+    assert memory_dtypes == {"bf16 memory": th.bfloat16, "fp32 memory": th.float32}
+    assert len(gradients["bf16 memory"]) == 4  # critic and actor steps of two updates
+    for fast, slow in zip(gradients["bf16 memory"], gradients["fp32 memory"], strict=True):
+        # Bitwise equal here; a bf16 rounding anywhere would differ by ~1e-3 of the gradient.
+        th.testing.assert_close(fast, slow, rtol=1e-5, atol=1e-8)
+    for fast, slow in zip(model.policy.parameters(), reference.policy.parameters(), strict=True):
+        th.testing.assert_close(fast, slow, rtol=1e-5, atol=1e-8)
 
 
 def test_bf16_heads_learn_the_memory_task_and_reload(tmp_path):

@@ -67,17 +67,20 @@ class MemoryEncoder(nn.Module):
         """Number of state tensors: 2 (h, c) for an LSTM, 1 (h) for a GRU."""
         return 2 if self.is_lstm else 1
 
-    def sequence(self, history: th.Tensor) -> th.Tensor:
+    def sequence(self, history: th.Tensor, float_output: bool = True) -> th.Tensor:
         """
         Memory features of every step of whole episodes, replayed from a zero state.
 
         :param history: (L, N, input_dim) time-major pairs (o_k, a_k) of steps k = 0 … L−1
+        :param float_output: Return fp32 even under autocast (for fp32 heads). ``False`` keeps the RNN's
+            output dtype (bf16 under bf16 autocast) for heads that run under autocast too: the same
+            values, without the copies to fp32 and back to bf16 of every memory tensor
         :return: (L + 1, N, hidden_size); index t summarises steps < t, so ``[:-1]`` serves Q(h_t)
             and ``[1:]`` serves the target's Q(h_{t+1}) from one RNN pass
         """
         outputs, _ = self.rnn(self.pre(history))
-        # fp32 out even under autocast: the heads after it, the targets and the losses stay fp32.
-        return th.cat([outputs.new_zeros(1, *outputs.shape[1:]), outputs], dim=0).float()
+        memory = th.cat([outputs.new_zeros(1, *outputs.shape[1:]), outputs], dim=0)
+        return memory.float() if float_output else memory
 
     def step(self, pair: th.Tensor, states: TorchRNNStates) -> TorchRNNStates:
         """
@@ -130,9 +133,9 @@ class RecurrentActor(nn.Module):
         self.memory = MemoryEncoder(obs_dim + action_dim, features_dim, hidden_size, n_layers, rnn_type, activation_fn)
         self.head = nn.Sequential(mlp_head(features_dim + hidden_size, net_arch, action_dim, activation_fn), nn.Tanh())
 
-    def memory_sequence(self, observations: th.Tensor, actions: th.Tensor) -> th.Tensor:
+    def memory_sequence(self, observations: th.Tensor, actions: th.Tensor, float_output: bool = True) -> th.Tensor:
         """(L + 1, N, hidden) memory features of time-major replayed episodes (see ``MemoryEncoder.sequence``)."""
-        return self.memory.sequence(th.cat([observations, actions], dim=-1))
+        return self.memory.sequence(th.cat([observations, actions], dim=-1), float_output)
 
     def pre_activation(self, observations: th.Tensor, memory: th.Tensor) -> th.Tensor:
         """The action before the final tanh (unbounded)."""
@@ -202,10 +205,12 @@ class RecurrentCritic(nn.Module):
             for _ in range(n_critics)
         )
 
-    def memory_sequences(self, observations: th.Tensor, actions: th.Tensor) -> list[th.Tensor]:
-        """One (L + 1, N, hidden) memory sequence per critic (the same tensor when shared), time-major."""
+    def memory_sequences(self, observations: th.Tensor, actions: th.Tensor,
+                         float_output: bool = True) -> list[th.Tensor]:
+        """One (L + 1, N, hidden) memory sequence per critic (the same tensor when shared), time-major
+        (``float_output``: see ``MemoryEncoder.sequence``)."""
         history = th.cat([observations, actions], dim=-1)
-        sequences = [memory.sequence(history) for memory in self.memories]
+        sequences = [memory.sequence(history, float_output) for memory in self.memories]
         return sequences * self.n_critics if len(sequences) == 1 else sequences
 
     def forward(self, observations: th.Tensor, actions: th.Tensor, memories: list[th.Tensor]) -> list[th.Tensor]:

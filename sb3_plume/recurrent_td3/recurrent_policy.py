@@ -146,6 +146,10 @@ class RecurrentTD3Policy(BasePolicy):
         return data
 
     def set_training_mode(self, mode: bool) -> None:
+        # nn.Module.train walks every submodule (~0.1 ms, as long as the actor's forward pass at one step):
+        # collection asks for eval mode at every step, so switch only when the mode changes.
+        if self.actor.training == mode and self.critic.training == mode and self.training == mode:
+            return
         self.actor.train(mode)
         self.critic.train(mode)
         self.training = mode

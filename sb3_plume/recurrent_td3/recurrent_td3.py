@@ -96,7 +96,8 @@ class RecurrentTD3(TD3):
         of actor and critics, their targets included) under autocast as well; their outputs come back
         fp32 before targets and losses are formed. The heads are about a third of an update's time on
         CPU, so this makes updates faster still (``results/benchmarks.md``); it changes numerics, and
-        ``docs/training.md`` shows its learning probe
+        ``docs/training.md`` shows its learning probe. The memory features then stay in the autocast
+        dtype between the RNNs and the heads (the same values without two casts per tensor)
     :param demonstration_fraction: Share of every batch drawn from the demonstrations stored with
         :meth:`add_demonstrations` (0: none; RLPD samples half and half, DDPGfD keeps demonstrations in
         the replay). Without demonstrations stored, batches come from the replay buffer alone
@@ -361,13 +362,19 @@ class RecurrentTD3(TD3):
         """Autocast for the MLP heads when ``autocast_heads`` is on; callers cast the outputs back to fp32."""
         return self._rnn_precision() if getattr(self, "autocast_heads", False) else contextlib.nullcontext()
 
+    @property
+    def _fp32_memory(self) -> bool:
+        """Whether the recurrent passes return fp32: only for fp32 heads (bf16 heads would cast it back)."""
+        return not getattr(self, "autocast_heads", False)
+
     def _critic_targets(self, data: EpisodicReplayBufferSamples) -> th.Tensor:
         """y_t = s r_t + γ (1 − d_t) min_j Q'_j(o_{t+1}, h_{t+1}, ã), ã = μ'(o_{t+1}, h_{t+1}) + clipped noise."""
+        fp32 = self._fp32_memory
         with th.no_grad():
             # One pass per target memory: index t + 1 of the sequence is h_{t+1} (it includes step t).
             with self._rnn_precision():
-                next_memory = self.actor_target.memory_sequence(data.observations, data.actions)[1:]
-                critic_memories = self.critic_target.memory_sequences(data.observations, data.actions)
+                next_memory = self.actor_target.memory_sequence(data.observations, data.actions, fp32)[1:]
+                critic_memories = self.critic_target.memory_sequences(data.observations, data.actions, fp32)
             with self._head_precision():
                 next_actions = self.actor_target(data.next_observations, next_memory).float()
             if self.target_policy_noise > 0:
@@ -528,6 +535,7 @@ class RecurrentTD3(TD3):
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
 
         actor_losses, critic_losses, critic_norms, actor_norms, pre_action_sizes, bc_losses = [], [], [], [], [], []
+        fp32 = self._fp32_memory
         for _ in range(gradient_steps):
             self._n_updates += 1
             batch, is_demo = sample()
@@ -538,7 +546,7 @@ class RecurrentTD3(TD3):
 
             # Q_j(o_t, h_t, a_t): index t of each memory sequence summarises steps < t.
             with self._rnn_precision():
-                memories = [m[:-1] for m in self.critic.memory_sequences(data.observations, data.actions)]
+                memories = [m[:-1] for m in self.critic.memory_sequences(data.observations, data.actions, fp32)]
             with self._head_precision():
                 current_q = [q.float() for q in self.critic(data.observations, data.actions, memories)]
             critic_loss = sum(((q - target_q) ** 2 * data.mask).sum() for q in current_q) / n_real_steps
@@ -550,7 +558,7 @@ class RecurrentTD3(TD3):
             # During the critic warm-up the actor and its target stay as they are; the critic target follows.
             if actor_turn and self._n_updates > self.critic_warmup_steps:
                 with self._rnn_precision():
-                    actor_memory = self.actor.memory_sequence(data.observations, data.actions)[:-1]
+                    actor_memory = self.actor.memory_sequence(data.observations, data.actions, fp32)[:-1]
                 with self._head_precision():
                     pre_actions = self.actor.pre_activation(data.observations, actor_memory).float()
                 actions = th.tanh(pre_actions)
@@ -562,7 +570,7 @@ class RecurrentTD3(TD3):
                 else:
                     with th.no_grad(), self._rnn_precision():
                         history = th.cat([data.observations, data.actions], dim=-1)
-                        q1_memory = self.critic.memories[0].sequence(history)[:-1]
+                        q1_memory = self.critic.memories[0].sequence(history, fp32)[:-1]
                 # Frozen critic: gradients reach the actions only, none is computed for critic weights.
                 self.critic.requires_grad_(False)
                 with self._head_precision():

@@ -190,6 +190,35 @@ def test_surge_cast_wall_margin_turns_casts_and_surges_back_into_the_area():
             assert abs(math.sin(psi)) > 0.9
 
 
+def test_surge_cast_overshoot_cast_leans_downwind_after_losing_the_plume_at_the_upwind_wall():
+    # Wind along +x: upwind is -x and the upwind wall is x = 0. A robot that loses the plume 4 m from it has
+    # passed the source, so the overshoot navigator's casts lean downwind (+x); elsewhere they lean upwind.
+    def lost_heading(nav, position, t=3.0):
+        nav.reset(_sensing(position, 0.0, True, 0.0))
+        nav.heading(_sensing(position, 0.0, True, 0.0))
+        return nav.heading(_sensing(position, t, False, t))
+
+    walled = dict(wall_margin=6.0)
+    assert math.cos(lost_heading(SurgeCastNavigator(**walled), (4.0, 0.0))) < 0  # leans upwind, into the wall
+    overshoot = SurgeCastNavigator(**walled, overshoot_cast=math.radians(20))
+    psi = lost_heading(overshoot, (4.0, 0.0))
+    assert math.cos(psi) == pytest.approx(math.sin(math.radians(20)))  # 20 degrees downwind of crosswind
+    assert math.cos(lost_heading(overshoot, (50.0, 0.0))) < 0           # lost mid-area: the usual upwind lean
+    # The next detection ends it: lost again away from the wall, the casts lean upwind.
+    overshoot.heading(_sensing((12.0, 0.0), 4.0, True, 0.0))
+    assert math.cos(overshoot.heading(_sensing((12.0, 0.0), 7.5, False, 3.5))) < 0
+    # In a downwind corner both downwind-leaning sides lead out: it leans upwind again.
+    lost_heading(overshoot, (4.0, 0.0))
+    assert math.cos(overshoot.heading(_sensing((98.0, -47.0), 5.0, False, 5.0))) < 0
+
+
+def test_surge_cast_overshoot_cast_is_checked():
+    with pytest.raises(ValueError, match="overshoot_cast needs a wall_margin"):
+        SurgeCastNavigator(overshoot_cast=0.3)
+    with pytest.raises(ValueError, match=r"overshoot_cast=2.0 rad must be None or lie in \(0, 1.5708\)"):
+        SurgeCastNavigator(wall_margin=6.0, overshoot_cast=2.0)
+
+
 def test_surge_cast_wall_margin_is_checked():
     with pytest.raises(ValueError, match="wall_margin=60.0 m must be None or lie in"):
         SurgeCastNavigator(wall_margin=60.0)

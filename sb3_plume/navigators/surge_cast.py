@@ -12,6 +12,12 @@ heuristic, not a guarantee: within about ``wall_margin * sin(cast_upwind)`` of t
 corner, both cast sides lead out and the robot can still leave (2 of 150 validation trials at zeta 5 with
 6 m). Keep ``wall_margin`` below ``SOURCE_MARGIN + success_radius`` (8 m), or a surge stops short of a
 source near the upwind wall.
+
+``overshoot_cast`` (off by default; needs ``wall_margin``) handles the walled navigator's commonest failure at
+zeta 5 (session 8, ``docs/training.md``): a surge that passes the source 3-8 m to its side runs on to the upwind
+wall, and casts that always lean upwind then sweep the odourless strip upwind of the source until time runs
+out. Lost at the upwind wall, the robot has passed the source and the plume lies downwind, so from there until
+the next detection the cast legs lean ``overshoot_cast`` rad downwind instead.
 """
 
 from __future__ import annotations
@@ -36,13 +42,16 @@ class SurgeCastNavigator(Navigator):
         keeps the robot from drifting down the plume)
     :param wall_margin: None (the spec's navigator), or the distance (m) from a wall at which a surge or cast
         heading toward it is turned back into the area
+    :param overshoot_cast: None (casts always lean ``cast_upwind`` upwind), or the angle (rad, in (0, pi/2))
+        toward downwind of the cast legs after the robot was lost within ``wall_margin`` of the upwind wall,
+        until its next detection
     :param zigzag: keyword arguments of the find-plume :class:`ZigzagNavigator`
     """
 
     def __init__(self, x_range=(0.0, 100.0), y_range=(-50.0, 50.0), lost_time: float = 2.0,
                  first_cast: float = 4.0, cast_growth: float = 2.0, max_casts: int = 5,
                  cast_upwind: float = math.radians(10.0), wall_margin: float | None = None,
-                 zigzag: dict[str, Any] | None = None) -> None:
+                 overshoot_cast: float | None = None, zigzag: dict[str, Any] | None = None) -> None:
         super().__init__(x_range, y_range)
         if not (lost_time > 0 and first_cast > 0 and cast_growth >= 1 and max_casts >= 1):
             raise ValueError("lost_time and first_cast must be > 0 s, cast_growth >= 1, max_casts >= 1")
@@ -52,6 +61,13 @@ class SurgeCastNavigator(Navigator):
         if wall_margin is not None and not 0.0 < wall_margin < half_side:
             raise ValueError(f"wall_margin={wall_margin!r} m must be None or lie in (0, {half_side:g})")
         self.wall_margin = None if wall_margin is None else float(wall_margin)
+        if overshoot_cast is not None:
+            if self.wall_margin is None:
+                raise ValueError("overshoot_cast needs a wall_margin (it acts where the robot nears the upwind wall)")
+            if not 0.0 < overshoot_cast < math.pi / 2:
+                raise ValueError(f"overshoot_cast={overshoot_cast!r} rad must be None or lie in (0, {math.pi / 2:.4f})")
+        self.overshoot_cast = None if overshoot_cast is None else float(overshoot_cast)
+        self._overshot = False
         self.zigzag = ZigzagNavigator(x_range, y_range, **(zigzag or {}))
         self.tracking = False
         self._cast = 0
@@ -62,12 +78,13 @@ class SurgeCastNavigator(Navigator):
         self.zigzag.reset(info)
         self.tracking = False
         self._cast = 0
+        self._overshot = False
 
     def heading(self, info: dict[str, Any]) -> float:
         upwind = math.atan2(-info["wind"][1], -info["wind"][0])
         t, delta = float(info["time"]), float(info["time_since_detection"])
         if info["detected"]:
-            self.tracking, self._cast = True, 0
+            self.tracking, self._cast, self._overshot = True, 0, False
         if not self.tracking:
             return self.zigzag.heading(info)
         if delta <= self.lost_time:
@@ -75,6 +92,8 @@ class SurgeCastNavigator(Navigator):
                 return upwind
             # At the upwind wall the source is not further upwind: search across the wind.
             self._cast, self._cast_end = max(self._cast, 1), t + self.first_cast
+        elif self.overshoot_cast is not None and self._toward_wall(info, upwind):
+            self._overshot = True  # lost at the upwind wall: the source is behind
         if self._cast == 0 or t >= self._cast_end:
             if self._cast >= self.max_casts:
                 self.tracking = False
@@ -86,10 +105,15 @@ class SurgeCastNavigator(Navigator):
             self._side = -self._side if self._cast else 1
             self._cast += 1
             self._cast_end = t + length
-        heading = upwind + self._side * (math.pi / 2 - self.cast_upwind)
+        lean = -self.overshoot_cast if self._overshot else self.cast_upwind
+        heading = upwind + self._side * (math.pi / 2 - lean)
         if self._toward_wall(info, heading):
             self._side = -self._side
-            heading = upwind + self._side * (math.pi / 2 - self.cast_upwind)
+            heading = upwind + self._side * (math.pi / 2 - lean)
+            if self._overshot and self._toward_wall(info, heading):
+                # Both downwind-leaning sides lead out (a downwind corner): lean upwind again.
+                self._overshot = False
+                heading = upwind + self._side * (math.pi / 2 - self.cast_upwind)
         return heading
 
     def _toward_wall(self, info: dict[str, Any], heading: float) -> bool:

@@ -5,6 +5,7 @@
         [--config zoo_configs/rtd3_recipe.yml] [--init MODEL.zip] [--zeta-range 2 5] [--random-source]
         [--wind-angle-range LOW HIGH]
         [--iterations 6] [--episodes 200] [--steps 1000] [--seed 0]
+        [--polish-steps N [--polish-lr 1e-4]]
         [--no-dagger] [--self-imitation-rounds R [--candidates 4] [--noise-std 0.3] [--min-gain 5]]
 
 Builds the model of ``--config`` (or loads ``--init``), then runs :func:`sb3_plume.experiments.dagger.dagger`
@@ -14,6 +15,10 @@ mean wind by an angle drawn per episode, degrees; ``--expert-kwargs`` is a JSON 
 constructor arguments, e.g. a setting tuned by scripts/tune_navigator.py; angles in radians). Writes OUT/model.zip,
 OUT/round<i>.zip after every round and OUT/dagger.json (settings, per-round log, wall time). Evaluate with
 ``sb3_plume evaluate --method rtd3 --model OUT/model.zip`` or scripts/validate_agents.py.
+
+``--polish-steps N`` ends DAgger with N more fitting steps on the whole aggregated dataset at the lower
+learning rate ``--polish-lr`` (OUT/polish.zip): the rounds' fits at the recipe's 1e-3 stop at a noisy loss,
+and a smaller final step size settles the actor closer to the labels.
 
 ``--self-imitation-rounds R`` follows DAgger with R rounds of
 :func:`sb3_plume.experiments.self_imitation.self_imitation` (``--episodes`` seeds per round, ``--steps``
@@ -25,16 +30,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import shlex
 import sys
 import time
 from pathlib import Path
 
 import gymnasium as gym
+import numpy as np
 import torch
 
 from sb3_plume.envs import PLUME_TRACKING_ID
-from sb3_plume.experiments.dagger import DaggerSettings, dagger
+from sb3_plume.experiments.dagger import DaggerSettings, dagger, fit_actor
 from sb3_plume.experiments.policies import (
     NAVIGATOR_METHODS,
     NavigatorPolicy,
@@ -45,6 +52,9 @@ from sb3_plume.experiments.policies import (
 from sb3_plume.experiments.self_imitation import SelfImitationSettings, self_imitation
 from sb3_plume.experiments.settings import load_hyperparams
 from sb3_plume.experiments.training import build_model, make_training_env, split_hyperparams
+
+#: Second word of the polish fit's seed, [seed, POLISH_STREAM].
+POLISH_STREAM = 7
 
 
 def main() -> int:
@@ -64,6 +74,8 @@ def main() -> int:
     parser.add_argument("--batch-size", type=int, default=32)
     parser.add_argument("--expert-decay", type=float, default=0.5)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--polish-steps", type=int, default=0, help="fitting steps on the whole dataset after DAgger")
+    parser.add_argument("--polish-lr", type=float, default=1e-4, help="their learning rate")
     parser.add_argument("--no-dagger", action="store_true", help="skip DAgger (continue an --init model)")
     parser.add_argument("--self-imitation-rounds", type=int, default=0)
     parser.add_argument("--candidates", type=int, default=4)
@@ -74,6 +86,11 @@ def main() -> int:
         parser.error("--no-dagger needs --init MODEL.zip (there is nothing to continue otherwise)")
     if args.no_dagger and not args.self_imitation_rounds:
         parser.error("--no-dagger without --self-imitation-rounds R would train nothing")
+    if args.polish_steps < 0 or (args.polish_steps and args.no_dagger):
+        parser.error(f"--polish-steps {args.polish_steps}: must be >= 0, and polishes a DAgger dataset (not with "
+                     "--no-dagger)")
+    if not (args.polish_lr > 0 and math.isfinite(args.polish_lr)):
+        parser.error(f"--polish-lr {args.polish_lr}: must be a positive learning rate, e.g. 1e-4")
     if args.self_imitation_rounds < 0:
         parser.error(f"--self-imitation-rounds {args.self_imitation_rounds}: must be >= 0")
     torch.set_num_threads(1)
@@ -115,15 +132,21 @@ def main() -> int:
     def logger(stem):
         def log(entry):
             entry["wall_s"] = round(time.perf_counter() - started, 1)
-            (rounds if stem == "round" else self_rounds).append(entry)
-            model.save(args.out / f"{stem}{entry['round']}.zip")
+            (self_rounds if stem == "self" else rounds).append(entry)
+            model.save(args.out / ("polish.zip" if stem == "polish" else f"{stem}{entry['round']}.zip"))
             print(json.dumps(entry), flush=True)
         return log
 
     self_rounds = []
     make_env = lambda: gym.make(PLUME_TRACKING_ID, **env_kwargs)  # noqa: E731
     if not args.no_dagger:
-        dagger(model, expert, make_env, settings, args.seed, logger("round"))
+        dataset = dagger(model, expert, make_env, settings, args.seed, logger("round"))
+        if args.polish_steps:
+            # Its own stream (the rounds' fits used the DAgger generator), so adding a polish leaves them as they were.
+            loss = fit_actor(model, dataset, args.polish_steps, args.batch_size,
+                             np.random.default_rng([args.seed, POLISH_STREAM]), learning_rate=args.polish_lr)
+            logger("polish")({"round": "polish", "steps": args.polish_steps, "learning_rate": args.polish_lr,
+                             "dataset_episodes": len(dataset), "loss": loss})
     if self_settings is not None:
         self_imitation(model, expert, make_env, self_settings, args.seed, logger("self"))
     model.save(args.out / "model.zip")
@@ -132,6 +155,7 @@ def main() -> int:
               "config": str(args.config), "init": None if args.init is None else str(args.init),
               "env_kwargs": {k: list(v) if isinstance(v, tuple) else v for k, v in env_kwargs.items()},
               "settings": None if args.no_dagger else vars(settings), "seed": args.seed, "rounds": rounds,
+              "polish": {"steps": args.polish_steps, "learning_rate": args.polish_lr} if args.polish_steps else None,
               "self_imitation": None if self_settings is None else vars(self_settings), "self_rounds": self_rounds,
               "wall_s": round(time.perf_counter() - started, 1)}
     (args.out / "dagger.json").write_text(json.dumps(record, indent=1) + "\n")

@@ -37,8 +37,30 @@ def test_tune_navigator_keeps_the_better_setting_and_writes_every_one_tried(tmp_
     ("dagger_navigator.py", ["--expert-kwargs", '{"wall": 3}'], "unexpected keyword argument 'wall'"),
     ("dagger_navigator.py", ["--self-imitation-rounds", "1", "--noise-std", "0"], "noise_std=0.0 must be in"),
     ("dagger_navigator.py", ["--no-dagger"], "--no-dagger needs --init"),
+    ("dagger_navigator.py", ["--polish-steps", "-1"], "--polish-steps -1: must be >= 0"),
+    ("dagger_navigator.py", ["--polish-steps", "5", "--polish-lr", "0"], "--polish-lr 0.0: must be a positive"),
 ])
 def test_bad_input_is_one_line_naming_the_value(tmp_path, script, args, message):
     proc = run_script(script, *args, "--out", str(tmp_path / "out.md" if script.startswith("tune") else tmp_path))
     assert proc.returncode != 0
     assert "Traceback" not in proc.stderr and message in proc.stderr, proc.stderr
+
+
+def test_dagger_polish_fits_after_the_rounds_and_leaves_them_unchanged(tmp_path):
+    from sb3_plume.experiments.training import parameters_digest
+    from sb3_plume.recurrent_td3 import RecurrentTD3
+
+    common = ["--iterations", "0", "--episodes", "2", "--steps", "2", "--batch-size", "2", "--seed", "4"]
+    plain, polished = tmp_path / "plain", tmp_path / "polished"
+    for out, extra in ((plain, []), (polished, ["--polish-steps", "3", "--polish-lr", "3e-4"])):
+        proc = run_script("dagger_navigator.py", "--out", str(out), *common, *extra)
+        assert proc.returncode == 0, proc.stderr
+    record = json.loads((polished / "dagger.json").read_text())
+    assert record["polish"] == {"steps": 3, "learning_rate": 3e-4}
+    assert [entry["round"] for entry in record["rounds"]] == [0, "polish"]
+    assert json.loads((plain / "dagger.json").read_text())["polish"] is None
+    digest = {name: parameters_digest(RecurrentTD3.load(path))
+              for name, path in (("plain", plain / "model.zip"), ("round 0", polished / "round0.zip"),
+                                 ("polished", polished / "model.zip"), ("polish file", polished / "polish.zip"))}
+    assert digest["round 0"] == digest["plain"]  # the rounds do not depend on a polish that follows them
+    assert digest["polished"] == digest["polish file"] != digest["plain"]

@@ -23,7 +23,7 @@ def test_at_least_one_agent_is_shipped_with_its_manifest_and_readme():
 @pytest.mark.parametrize("name", pretrained.available())
 def test_shipped_agent_acts_and_runs_through_the_protocol(name):
     policy = pretrained.load(name)
-    obs = np.zeros((1, 5), dtype=np.float32)
+    obs = np.zeros((1, *policy.observation_space.shape), dtype=np.float32)  # 5 values, or 7 with the position
     action, state = policy.predict(obs, state=None, episode_start=np.array([True]), deterministic=True)
     assert action.shape == (1, 1) and -1.0 <= float(action[0, 0]) <= 1.0
     config = EvaluationConfig(episodes=2, zeta=2.0, max_seconds=60.0, workers=1, progress=False)

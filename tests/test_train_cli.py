@@ -192,6 +192,16 @@ def test_init_from_fine_tunes_saved_weights_in_a_new_run(tmp_path: Path) -> None
     assert "Traceback" not in mismatch.stderr
 
 
+def test_init_from_an_agent_of_another_observation_names_the_shapes(tmp_path: Path) -> None:
+    # The shipped rtd3_plume reads the position (7 values); the plain config's env gives 5.
+    config = small_config("rtd3", tmp_path)
+    proc = train("--algo", "rtd3", "--config", str(config), "--stage", "1", "--episodes", "2", "--eval-episodes", "0",
+                 "--output", str(tmp_path / "run"), "--init-from", "pretrained:rtd3_plume", check=False)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "observations have shape (7,), this config's env (5,)" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) <= 2  # usage line and the error, not a list of tensors
+
+
 def test_snapshots_are_kept_after_the_stage_and_load(tmp_path: Path) -> None:
     from stable_baselines3 import TD3
 

@@ -244,12 +244,19 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str)
     path = pretrained.resolve(source)
     try:
         if Path(path).is_dir():
-            weights = load_model(algo, path).state_dict()
-            model.policy.load_state_dict(weights)
+            source_model = load_model(algo, path)
+            observed = getattr(source_model, "observation_space", None)
+            if observed is not None and observed.shape != model.observation_space.shape:
+                # Name the cause: a 7-value observation is the env's observe_position (e.g. rtd3_plume).
+                raise ValueError(f"its observations have shape {observed.shape}, this config's env "
+                                 f"{model.observation_space.shape} (observe_position adds the robot's x, y)")
+            model.policy.load_state_dict(source_model.state_dict())
         else:
             model.set_parameters(path, exact_match=True, device=device)
     except (RuntimeError, KeyError, ValueError) as exc:
-        raise ValueError(f"init_from={source!r} does not fit the networks of this config: {exc}") from exc
+        # load_state_dict lists every mismatched tensor on its own line: the first one says enough.
+        detail = "; ".join(str(exc).strip().splitlines()[:2])
+        raise ValueError(f"init_from={source!r} does not fit the networks of this config: {detail}") from exc
     return str(source)
 
 

@@ -86,9 +86,10 @@ def main() -> int:
         parser.error("--no-dagger needs --init MODEL.zip (there is nothing to continue otherwise)")
     if args.no_dagger and not args.self_imitation_rounds:
         parser.error("--no-dagger without --self-imitation-rounds R would train nothing")
-    if args.polish_steps < 0 or (args.polish_steps and args.no_dagger):
-        parser.error(f"--polish-steps {args.polish_steps}: must be >= 0, and polishes a DAgger dataset (not with "
-                     "--no-dagger)")
+    if args.polish_steps < 0:
+        parser.error(f"--polish-steps {args.polish_steps}: must be >= 0")
+    if args.polish_steps and args.no_dagger:
+        parser.error("--polish-steps fits the DAgger dataset, which --no-dagger does not collect")
     if not (args.polish_lr > 0 and math.isfinite(args.polish_lr)):
         parser.error(f"--polish-lr {args.polish_lr}: must be a positive learning rate, e.g. 1e-4")
     if args.self_imitation_rounds < 0:
@@ -132,21 +133,23 @@ def main() -> int:
     def logger(stem):
         def log(entry):
             entry["wall_s"] = round(time.perf_counter() - started, 1)
-            (self_rounds if stem == "self" else rounds).append(entry)
-            model.save(args.out / ("polish.zip" if stem == "polish" else f"{stem}{entry['round']}.zip"))
+            (rounds if stem == "round" else self_rounds).append(entry)
+            model.save(args.out / f"{stem}{entry['round']}.zip")
             print(json.dumps(entry), flush=True)
         return log
 
-    self_rounds = []
+    self_rounds, polish = [], None
     make_env = lambda: gym.make(PLUME_TRACKING_ID, **env_kwargs)  # noqa: E731
     if not args.no_dagger:
         dataset = dagger(model, expert, make_env, settings, args.seed, logger("round"))
         if args.polish_steps:
-            # Its own stream (the rounds' fits used the DAgger generator), so adding a polish leaves them as they were.
+            # After the rounds, on a stream of its own: the DAgger generator (and anything after) is left untouched.
             loss = fit_actor(model, dataset, args.polish_steps, args.batch_size,
                              np.random.default_rng([args.seed, POLISH_STREAM]), learning_rate=args.polish_lr)
-            logger("polish")({"round": "polish", "steps": args.polish_steps, "learning_rate": args.polish_lr,
-                             "dataset_episodes": len(dataset), "loss": loss})
+            polish = {"steps": args.polish_steps, "learning_rate": args.polish_lr, "dataset_episodes": len(dataset),
+                      "loss": loss, "wall_s": round(time.perf_counter() - started, 1)}
+            model.save(args.out / "polish.zip")
+            print(json.dumps({"polish": polish}), flush=True)
     if self_settings is not None:
         self_imitation(model, expert, make_env, self_settings, args.seed, logger("self"))
     model.save(args.out / "model.zip")
@@ -155,7 +158,7 @@ def main() -> int:
               "config": str(args.config), "init": None if args.init is None else str(args.init),
               "env_kwargs": {k: list(v) if isinstance(v, tuple) else v for k, v in env_kwargs.items()},
               "settings": None if args.no_dagger else vars(settings), "seed": args.seed, "rounds": rounds,
-              "polish": {"steps": args.polish_steps, "learning_rate": args.polish_lr} if args.polish_steps else None,
+              "polish": polish,
               "self_imitation": None if self_settings is None else vars(self_settings), "self_rounds": self_rounds,
               "wall_s": round(time.perf_counter() - started, 1)}
     (args.out / "dagger.json").write_text(json.dumps(record, indent=1) + "\n")

@@ -63,6 +63,10 @@ def dagger_provenance(run: Path, name: str) -> list[str]:
     for entry in record["rounds"]:
         lines.append(f"| {entry['round']} | {entry['expert_probability']:.3g} | {entry['episodes']} | "
                      f"{100 * entry['success']:.0f}% |")
+    if record.get("polish"):  # dagger_navigator.py --polish-steps: a final low-rate fit on the whole dataset
+        polish = record["polish"]
+        lines += ["", f"Then {polish['steps']} fitting steps at learning rate {polish['learning_rate']:g} on all "
+                  f"{polish['dataset_episodes']} episodes of the DAgger dataset (final loss {polish['loss']:.4f})."]
     if record.get("self_rounds"):  # then self-imitation (sb3_plume.experiments.self_imitation)
         lines += ["", f"Then self-imitation, settings `{json.dumps(record['self_imitation'])}`:", "",
                   "| round | seeds | deterministic runs at the source | seeds a noisy run improved |",

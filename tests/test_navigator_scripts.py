@@ -56,11 +56,20 @@ def test_dagger_polish_fits_after_the_rounds_and_leaves_them_unchanged(tmp_path)
         proc = run_script("dagger_navigator.py", "--out", str(out), *common, *extra)
         assert proc.returncode == 0, proc.stderr
     record = json.loads((polished / "dagger.json").read_text())
-    assert record["polish"] == {"steps": 3, "learning_rate": 3e-4}
-    assert [entry["round"] for entry in record["rounds"]] == [0, "polish"]
+    assert {k: record["polish"][k] for k in ("steps", "learning_rate", "dataset_episodes")} == \
+        {"steps": 3, "learning_rate": 3e-4, "dataset_episodes": 2}
+    assert [entry["round"] for entry in record["rounds"]] == [0]  # the rounds' log keeps its format
     assert json.loads((plain / "dagger.json").read_text())["polish"] is None
     digest = {name: parameters_digest(RecurrentTD3.load(path))
               for name, path in (("plain", plain / "model.zip"), ("round 0", polished / "round0.zip"),
                                  ("polished", polished / "model.zip"), ("polish file", polished / "polish.zip"))}
     assert digest["round 0"] == digest["plain"]  # the rounds do not depend on a polish that follows them
     assert digest["polished"] == digest["polish file"] != digest["plain"]
+    # The export's README names the polish (its builder reads the rounds' log, which keeps its format).
+    sys.path.insert(0, str(ROOT / "scripts"))
+    try:
+        from export_pretrained import dagger_provenance
+    finally:
+        sys.path.remove(str(ROOT / "scripts"))
+    readme = "\n".join(dagger_provenance(polished, "polished_agent"))
+    assert "Then 3 fitting steps at learning rate 0.0003 on all 2 episodes" in readme

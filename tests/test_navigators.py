@@ -204,12 +204,22 @@ def test_surge_cast_overshoot_cast_leans_downwind_after_losing_the_plume_at_the_
     psi = lost_heading(overshoot, (4.0, 0.0))
     assert math.cos(psi) == pytest.approx(math.sin(math.radians(20)))  # 20 degrees downwind of crosswind
     assert math.cos(lost_heading(overshoot, (50.0, 0.0))) < 0           # lost mid-area: the usual upwind lean
-    # The next detection ends it: lost again away from the wall, the casts lean upwind.
+    # Without a reset: overshot at the wall, the lean stays downwind away from it until the next detection ends it.
+    lost_heading(overshoot, (4.0, 0.0))
+    assert math.cos(overshoot.heading(_sensing((12.0, 0.0), 3.5, False, 3.5))) > 0
     overshoot.heading(_sensing((12.0, 0.0), 4.0, True, 0.0))
     assert math.cos(overshoot.heading(_sensing((12.0, 0.0), 7.5, False, 3.5))) < 0
-    # In a downwind corner both downwind-leaning sides lead out: it leans upwind again.
+    # And a reset (a new episode) ends it.
+    lost_heading(overshoot, (4.0, 0.0))
+    overshoot.reset(_sensing((50.0, 0.0), 0.0, False, 0.0))
+    overshoot.tracking = True  # lost mid-area in the new episode, as after a first detection
+    assert math.cos(overshoot.heading(_sensing((50.0, 0.0), 3.0, False, 3.0))) < 0
+    # Near the downwind wall both downwind-leaning sides lead out: it leans upwind again (the side is corrected
+    # at the next step's wall check, as for any cast leg).
     lost_heading(overshoot, (4.0, 0.0))
     assert math.cos(overshoot.heading(_sensing((98.0, -47.0), 5.0, False, 5.0))) < 0
+    psi = overshoot.heading(_sensing((97.0, -46.0), 6.0, False, 6.0))
+    assert math.cos(psi) < 0 and math.sin(psi) > 0  # upwind-leaning, away from the wall y = -50
 
 
 def test_surge_cast_overshoot_cast_is_checked():
@@ -217,6 +227,8 @@ def test_surge_cast_overshoot_cast_is_checked():
         SurgeCastNavigator(overshoot_cast=0.3)
     with pytest.raises(ValueError, match=r"overshoot_cast=2.0 rad must be None or lie in \(0, 1.5708\)"):
         SurgeCastNavigator(wall_margin=6.0, overshoot_cast=2.0)
+    with pytest.raises(ValueError, match="overshoot_cast=True must be None or an angle in rad, not a bool"):
+        SurgeCastNavigator(wall_margin=6.0, overshoot_cast=True)
 
 
 def test_surge_cast_wall_margin_is_checked():

@@ -109,7 +109,7 @@ def test_bf16_heads_keep_the_memory_in_bf16_and_update_as_with_fp32_memory():
     assert memory_dtypes == {"bf16 memory": th.bfloat16, "fp32 memory": th.float32}
     assert len(gradients["bf16 memory"]) == 4  # critic and actor steps of two updates
     for fast, slow in zip(gradients["bf16 memory"], gradients["fp32 memory"], strict=True):
-        # Bitwise equal here; a bf16 rounding anywhere would differ by ~1e-3 of the gradient.
+        # Bitwise equal on the machine this was written on; a bf16 rounding anywhere would differ by ~1e-3 of it.
         th.testing.assert_close(fast, slow, rtol=1e-5, atol=1e-8)
     for fast, slow in zip(model.policy.parameters(), reference.policy.parameters(), strict=True):
         th.testing.assert_close(fast, slow, rtol=1e-5, atol=1e-8)

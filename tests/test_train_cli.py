@@ -200,6 +200,17 @@ def test_init_from_an_agent_of_another_observation_names_the_shapes(tmp_path: Pa
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert "observations have shape (7,), this config's env (5,)" in proc.stderr
     assert len(proc.stderr.strip().splitlines()) <= 2  # usage line and the error, not a list of tensors
+    # The same from a saved model .zip trained with the position.
+    (tmp_path / "position").mkdir()
+    env_kwargs = {"zeta": 2.0, "max_episode_seconds": 200, "timeout_is_terminal": True, "observe_position": True}
+    with_position = small_config("td3", tmp_path / "position", env_kwargs=env_kwargs)
+    train("--algo", "td3", "--config", str(with_position), "--stage", "1", "--episodes", "2", "--eval-episodes", "0",
+          "--output", str(tmp_path / "pos_run"))
+    proc = train("--algo", "td3", "--config", str(small_config("td3", tmp_path)), "--stage", "1", "--episodes", "2",
+                 "--eval-episodes", "0", "--output", str(tmp_path / "run2"),
+                 "--init-from", str(tmp_path / "pos_run" / "stage1" / "model.zip"), check=False)
+    assert proc.returncode == 2 and "observations have shape (7,), this config's env (5,)" in proc.stderr
+    assert "Traceback" not in proc.stderr
 
 
 def test_snapshots_are_kept_after_the_stage_and_load(tmp_path: Path) -> None:

@@ -238,18 +238,22 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str)
     A saved model ``.zip`` brings its optimizer states as well; an export folder or ``pretrained:NAME``
     holds the policy alone, so the optimizers start fresh. The architectures must match the config.
     """
+    from stable_baselines3.common.save_util import load_from_zip_file
+
     from sb3_plume import pretrained
     from sb3_plume.experiments.policies import load_model
 
     path = pretrained.resolve(source)
     try:
-        if Path(path).is_dir():
-            source_model = load_model(algo, path)
-            observed = getattr(source_model, "observation_space", None)
-            if observed is not None and observed.shape != model.observation_space.shape:
-                # Name the cause: a 7-value observation is the env's observe_position (e.g. rtd3_plume).
-                raise ValueError(f"its observations have shape {observed.shape}, this config's env "
-                                 f"{model.observation_space.shape} (observe_position adds the robot's x, y)")
+        is_export = Path(path).is_dir()
+        source_model = load_model(algo, path) if is_export else None
+        observed = getattr(source_model, "observation_space", None) if is_export else \
+            load_from_zip_file(path, device="cpu")[0].get("observation_space")
+        if observed is not None and observed.shape != model.observation_space.shape:
+            # Name the cause: a 7-value observation is the env's observe_position (e.g. rtd3_plume).
+            raise ValueError(f"its observations have shape {observed.shape}, this config's env "
+                             f"{model.observation_space.shape} (observe_position adds the robot's x, y)")
+        if is_export:
             model.policy.load_state_dict(source_model.state_dict())
         else:
             model.set_parameters(path, exact_match=True, device=device)

@@ -62,6 +62,8 @@ class SurgeCastNavigator(Navigator):
             raise ValueError(f"wall_margin={wall_margin!r} m must be None or lie in (0, {half_side:g})")
         self.wall_margin = None if wall_margin is None else float(wall_margin)
         if overshoot_cast is not None:
+            if isinstance(overshoot_cast, bool):
+                raise ValueError(f"overshoot_cast={overshoot_cast!r} must be None or an angle in rad, not a bool")
             if self.wall_margin is None:
                 raise ValueError("overshoot_cast needs a wall_margin (it acts where the robot nears the upwind wall)")
             if not 0.0 < overshoot_cast < math.pi / 2:
@@ -111,7 +113,9 @@ class SurgeCastNavigator(Navigator):
             self._side = -self._side
             heading = upwind + self._side * (math.pi / 2 - lean)
             if self._overshot and self._toward_wall(info, heading):
-                # Both downwind-leaning sides lead out (a downwind corner): lean upwind again.
+                # Both downwind-leaning sides lead out (near the downwind wall): lean upwind again. The upwind-leaning
+                # heading keeps the side just chosen, unchecked: if it leads out too, the next step's check turns it
+                # (1 m later, inside the 6-m margin). Kept so this stays the teacher the shipped agent learned from.
                 self._overshot = False
                 heading = upwind + self._side * (math.pi / 2 - self.cast_upwind)
         return heading

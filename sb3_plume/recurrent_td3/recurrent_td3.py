@@ -352,7 +352,8 @@ class RecurrentTD3(TD3):
         return EpisodicReplayBufferSamples(*(tensor.transpose(0, 1).contiguous() for tensor in data))
 
     def _rnn_precision(self) -> contextlib.AbstractContextManager:
-        """Autocast for the recurrent passes (``autocast_dtype``), or nothing; their outputs come back fp32."""
+        """Autocast for the recurrent passes (``autocast_dtype``), or nothing; their outputs come back fp32, or stay
+        in the autocast dtype for bf16 heads (``_fp32_memory``)."""
         dtype = AUTOCAST_DTYPES[self.autocast_dtype]
         if dtype is None:
             return contextlib.nullcontext()

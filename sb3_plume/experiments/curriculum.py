@@ -245,18 +245,22 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str)
 
     path = pretrained.resolve(source)
     try:
+        # The zip is read once: its data names the observation space, its params are what set_parameters loads.
         is_export = Path(path).is_dir()
-        source_model = load_model(algo, path) if is_export else None
-        observed = getattr(source_model, "observation_space", None) if is_export else \
-            load_from_zip_file(path, device="cpu")[0].get("observation_space")
+        if is_export:
+            source_policy = load_model(algo, path)
+            observed, weights = source_policy.observation_space, source_policy.state_dict()
+        else:
+            data, weights, _ = load_from_zip_file(path, device=device)
+            observed = data.get("observation_space")
         if observed is not None and observed.shape != model.observation_space.shape:
             # Name the cause: a 7-value observation is the env's observe_position (e.g. rtd3_plume).
             raise ValueError(f"its observations have shape {observed.shape}, this config's env "
                              f"{model.observation_space.shape} (observe_position adds the robot's x, y)")
         if is_export:
-            model.policy.load_state_dict(source_model.state_dict())
+            model.policy.load_state_dict(weights)
         else:
-            model.set_parameters(path, exact_match=True, device=device)
+            model.set_parameters(weights, exact_match=True, device=device)
     except (RuntimeError, KeyError, ValueError) as exc:
         # load_state_dict lists every mismatched tensor on its own line: the first one says enough.
         detail = "; ".join(str(exc).strip().splitlines()[:2])

@@ -3,7 +3,7 @@
     python scripts/dagger_navigator.py --out runs/dagger_surge_cast_seed0 [--method surge-cast]
         [--expert-kwargs '{"wall_margin": 6}']
         [--config zoo_configs/rtd3_recipe.yml] [--init MODEL.zip] [--zeta-range 2 5] [--random-source]
-        [--wind-angle-range LOW HIGH]
+        [--wind-angle-range LOW HIGH] [--max-episode-seconds S]
         [--iterations 6] [--episodes 200] [--steps 1000] [--seed 0]
         [--polish-steps N [--polish-lr 1e-4]]
         [--no-dagger] [--self-imitation-rounds R [--candidates 4] [--noise-std 0.3] [--min-gain 5]]
@@ -11,9 +11,10 @@
 Builds the model of ``--config`` (or loads ``--init``), then runs :func:`sb3_plume.experiments.dagger.dagger`
 in the training env of that config (its env settings; turbulence drawn per episode from ``--zeta-range``;
 ``--random-source`` also draws the source, which the navigator never reads; ``--wind-angle-range`` turns the
-mean wind by an angle drawn per episode, degrees; ``--expert-kwargs`` is a JSON object of navigator
-constructor arguments, e.g. a setting tuned by scripts/tune_navigator.py; angles in radians). Writes OUT/model.zip,
-OUT/round<i>.zip after every round and OUT/dagger.json (settings, per-round log, wall time). Evaluate with
+mean wind by an angle drawn per episode, degrees; ``--max-episode-seconds`` replaces the config's time limit of
+the rollouts, e.g. 400 for the evaluation protocol's horizon instead of training's 200 s; ``--expert-kwargs``
+is a JSON object of navigator constructor arguments, e.g. a setting tuned by scripts/tune_navigator.py; angles in
+radians). Writes OUT/model.zip, OUT/round<i>.zip after every round and OUT/dagger.json (settings, per-round log, wall time). Evaluate with
 ``sb3_plume evaluate --method rtd3 --model OUT/model.zip`` or scripts/validate_agents.py.
 
 ``--polish-steps N`` ends DAgger with N more fitting steps on the whole aggregated dataset at the lower
@@ -68,6 +69,8 @@ def main() -> int:
     parser.add_argument("--zeta-range", type=float, nargs=2, default=(2.0, 5.0), metavar=("LOW", "HIGH"))
     parser.add_argument("--random-source", action="store_true")
     parser.add_argument("--wind-angle-range", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"))
+    parser.add_argument("--max-episode-seconds", type=float, default=None, metavar="S",
+                        help="time limit of the rollouts in s (default: the config's)")
     parser.add_argument("--iterations", type=int, default=6)
     parser.add_argument("--episodes", type=int, default=200)
     parser.add_argument("--steps", type=int, default=1000)
@@ -118,6 +121,10 @@ def main() -> int:
                   "random_source": bool(args.random_source)}
     if args.wind_angle_range is not None:
         env_kwargs["wind_angle_range"] = tuple(args.wind_angle_range)
+    if args.max_episode_seconds is not None:
+        if not (math.isfinite(args.max_episode_seconds) and args.max_episode_seconds > 0):
+            parser.error(f"--max-episode-seconds {args.max_episode_seconds}: must be a positive number of seconds")
+        env_kwargs["max_episode_seconds"] = float(args.max_episode_seconds)
     if args.init is not None:
         if args.init.suffix != ".zip" or not args.init.is_file():
             parser.error(f"--init {args.init}: needs a saved RecurrentTD3 model file (.zip); an export folder or "

@@ -39,6 +39,8 @@ def test_tune_navigator_keeps_the_better_setting_and_writes_every_one_tried(tmp_
     ("dagger_navigator.py", ["--no-dagger"], "--no-dagger needs --init"),
     ("dagger_navigator.py", ["--polish-steps", "-1"], "--polish-steps -1: must be >= 0"),
     ("dagger_navigator.py", ["--polish-steps", "5", "--polish-lr", "0"], "--polish-lr 0.0: must be a positive"),
+    ("dagger_navigator.py", ["--max-episode-seconds", "0"], "--max-episode-seconds 0.0: must be a positive"),
+    ("dagger_navigator.py", ["--max-episode-seconds", "nan"], "--max-episode-seconds nan: must be a positive"),
 ])
 def test_bad_input_is_one_line_naming_the_value(tmp_path, script, args, message):
     proc = run_script(script, *args, "--out", str(tmp_path / "out.md" if script.startswith("tune") else tmp_path))
@@ -73,3 +75,12 @@ def test_dagger_polish_fits_after_the_rounds_and_leaves_them_unchanged(tmp_path)
         sys.path.remove(str(ROOT / "scripts"))
     readme = "\n".join(dagger_provenance(polished, "polished_agent"))
     assert "Then 3 fitting steps at learning rate 0.0003 on all 2 episodes" in readme
+
+
+def test_dagger_max_episode_seconds_sets_the_rollouts_time_limit(tmp_path):
+    proc = run_script("dagger_navigator.py", "--out", str(tmp_path), "--iterations", "0", "--episodes", "1",
+                      "--steps", "1", "--batch-size", "1", "--max-episode-seconds", "12", "--seed", "3")
+    assert proc.returncode == 0, proc.stderr
+    record = json.loads((tmp_path / "dagger.json").read_text())
+    assert record["env_kwargs"]["max_episode_seconds"] == 12.0
+    assert "--max-episode-seconds 12" in record["command"]

@@ -222,6 +222,38 @@ def test_surge_cast_overshoot_cast_leans_downwind_after_losing_the_plume_at_the_
     assert math.cos(psi) < 0 and math.sin(psi) > 0  # upwind-leaning, away from the wall y = -50
 
 
+def test_surge_cast_first_cast_upwind_leans_only_the_first_leg_after_a_loss():
+    # Wind along +x (upwind -x). Lost 3 s after the last detection mid-area, the first leg leans 46 degrees
+    # upwind instead of 10; the second leg (after first_cast = 4 s) and later ones lean the usual 10 degrees.
+    def lost(nav, position=(50.0, 0.0)):
+        nav.reset(_sensing(position, 0.0, True, 0.0))
+        nav.heading(_sensing(position, 0.0, True, 0.0))
+        return nav.heading(_sensing(position, 3.0, False, 3.0))
+
+    lean = 0.8
+    nav = SurgeCastNavigator(wall_margin=6.0, first_cast_upwind=lean)
+    psi = lost(nav)
+    assert -math.cos(psi) == pytest.approx(math.sin(lean))  # upwind component of the first leg
+    second = nav.heading(_sensing((50.0, 0.0), 7.5, False, 7.5))
+    assert -math.cos(second) == pytest.approx(math.sin(nav.cast_upwind))
+    assert math.sin(second) * math.sin(psi) < 0  # the other side
+    # A new loss after a detection starts a new first leg.
+    nav.heading(_sensing((50.0, 0.0), 8.0, True, 0.0))
+    assert -math.cos(nav.heading(_sensing((50.0, 0.0), 11.5, False, 3.5))) == pytest.approx(math.sin(lean))
+    # Without the option every leg leans cast_upwind (the spec's navigator, unchanged).
+    assert -math.cos(lost(SurgeCastNavigator())) == pytest.approx(math.sin(math.radians(10)))
+    # Near the upwind wall the steep first leg would leave the area: it falls back to the usual lean.
+    psi = lost(SurgeCastNavigator(wall_margin=6.0, first_cast_upwind=lean), (3.0, 0.0))
+    assert -math.cos(psi) == pytest.approx(math.sin(math.radians(10)))
+
+
+def test_surge_cast_first_cast_upwind_is_checked():
+    with pytest.raises(ValueError, match=r"first_cast_upwind=1.6 rad must be None or lie in \[0, 1.5708\)"):
+        SurgeCastNavigator(first_cast_upwind=1.6)
+    with pytest.raises(ValueError, match="first_cast_upwind=True rad"):
+        SurgeCastNavigator(first_cast_upwind=True)
+
+
 def test_surge_cast_overshoot_cast_is_checked():
     with pytest.raises(ValueError, match="overshoot_cast needs a wall_margin"):
         SurgeCastNavigator(overshoot_cast=0.3)

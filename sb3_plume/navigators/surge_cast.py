@@ -18,6 +18,11 @@ zeta 5 (session 8, ``docs/training.md``): a surge that passes the source 3-8 m t
 wall, and casts that always lean upwind then sweep the odourless strip upwind of the source until time runs
 out. Lost at the upwind wall, the robot has passed the source and the plume lies downwind, so from there until
 the next detection the cast legs lean ``overshoot_cast`` rad downwind instead.
+
+``first_cast_upwind`` (off by default) leans the first cast leg after a loss further upwind than the later
+ones: at low turbulence the plume is mostly lost to its intermittency, with the odour still ahead, so a first
+leg that keeps moving upwind costs less time than a crosswind one. Where that leg would lead out of the
+area within ``wall_margin`` it falls back to ``cast_upwind``.
 """
 
 from __future__ import annotations
@@ -45,13 +50,16 @@ class SurgeCastNavigator(Navigator):
     :param overshoot_cast: None (casts always lean ``cast_upwind`` upwind), or the angle (rad, in (0, pi/2))
         toward downwind of the cast legs after the robot was lost within ``wall_margin`` of the upwind wall,
         until its next detection
+    :param first_cast_upwind: None (every leg leans ``cast_upwind``), or the angle (rad, in [0, pi/2)) from
+        pure crosswind toward upwind of the first cast leg after each loss
     :param zigzag: keyword arguments of the find-plume :class:`ZigzagNavigator`
     """
 
     def __init__(self, x_range=(0.0, 100.0), y_range=(-50.0, 50.0), lost_time: float = 2.0,
                  first_cast: float = 4.0, cast_growth: float = 2.0, max_casts: int = 5,
                  cast_upwind: float = math.radians(10.0), wall_margin: float | None = None,
-                 overshoot_cast: float | None = None, zigzag: dict[str, Any] | None = None) -> None:
+                 overshoot_cast: float | None = None, first_cast_upwind: float | None = None,
+                 zigzag: dict[str, Any] | None = None) -> None:
         super().__init__(x_range, y_range)
         if not (lost_time > 0 and first_cast > 0 and cast_growth >= 1 and max_casts >= 1):
             raise ValueError("lost_time and first_cast must be > 0 s, cast_growth >= 1, max_casts >= 1")
@@ -69,6 +77,11 @@ class SurgeCastNavigator(Navigator):
             if not 0.0 < overshoot_cast < math.pi / 2:
                 raise ValueError(f"overshoot_cast={overshoot_cast!r} rad must be None or lie in (0, {math.pi / 2:.4f})")
         self.overshoot_cast = None if overshoot_cast is None else float(overshoot_cast)
+        if first_cast_upwind is not None and (isinstance(first_cast_upwind, bool)
+                                              or not 0.0 <= first_cast_upwind < math.pi / 2):
+            raise ValueError(
+                f"first_cast_upwind={first_cast_upwind!r} rad must be None or lie in [0, {math.pi / 2:.4f})")
+        self.first_cast_upwind = None if first_cast_upwind is None else float(first_cast_upwind)
         self._overshot = False
         self.zigzag = ZigzagNavigator(x_range, y_range, **(zigzag or {}))
         self.tracking = False
@@ -108,6 +121,10 @@ class SurgeCastNavigator(Navigator):
             self._cast += 1
             self._cast_end = t + length
         lean = -self.overshoot_cast if self._overshot else self.cast_upwind
+        if self._cast == 1 and self.first_cast_upwind is not None and not self._overshot:
+            first = upwind + self._side * (math.pi / 2 - self.first_cast_upwind)
+            if not self._toward_wall(info, first):
+                return first
         heading = upwind + self._side * (math.pi / 2 - lean)
         if self._toward_wall(info, heading):
             self._side = -self._side

@@ -14,8 +14,8 @@ in the training env of that config (its env settings; turbulence drawn per episo
 mean wind by an angle drawn per episode, degrees; ``--max-episode-seconds`` replaces the config's time limit of
 the rollouts, e.g. 400 for the evaluation protocol's horizon instead of training's 200 s; ``--expert-kwargs``
 is a JSON object of navigator constructor arguments, e.g. a setting tuned by scripts/tune_navigator.py; angles in
-radians). Writes OUT/model.zip, OUT/round<i>.zip after every round and OUT/dagger.json (settings, per-round log, wall time). Evaluate with
-``sb3_plume evaluate --method rtd3 --model OUT/model.zip`` or scripts/validate_agents.py.
+radians). Writes OUT/model.zip, OUT/round<i>.zip after every round and OUT/dagger.json (settings, per-round log,
+wall time). Evaluate with ``sb3_plume evaluate --method rtd3 --model OUT/model.zip`` or scripts/validate_agents.py.
 
 ``--polish-steps N`` ends DAgger with N more fitting steps on the whole aggregated dataset at the lower
 learning rate ``--polish-lr`` (OUT/polish.zip): the rounds' fits at the recipe's 1e-3 stop at a noisy loss,

@@ -5,7 +5,7 @@
         [--config zoo_configs/rtd3_recipe.yml] [--init MODEL.zip] [--zeta-range 2 5] [--random-source]
         [--wind-angle-range LOW HIGH] [--max-episode-seconds S]
         [--iterations 6] [--episodes 200] [--steps 1000] [--seed 0]
-        [--polish-steps N [--polish-lr 1e-4]]
+        [--polish-steps N [--polish-lr 1e-4]] [--wall-weight W [--wall-distance 10]]
         [--no-dagger] [--self-imitation-rounds R [--candidates 4] [--noise-std 0.3] [--min-gain 5]]
 
 Builds the model of ``--config`` (or loads ``--init``), then runs :func:`sb3_plume.experiments.dagger.dagger`
@@ -20,6 +20,10 @@ wall time). Evaluate with ``sb3_plume evaluate --method rtd3 --model OUT/model.z
 ``--polish-steps N`` ends DAgger with N more fitting steps on the whole aggregated dataset at the lower
 learning rate ``--polish-lr`` (OUT/polish.zip): the rounds' fits at the recipe's 1e-3 stop at a noisy loss,
 and a smaller final step size settles the actor closer to the labels.
+
+``--wall-weight W`` weights the fit's steps taken within ``--wall-distance`` m of a wall W times (1 elsewhere): a
+student that copies its teacher's turns at the walls a little late leaves the area, which ends the episode as
+a failure, while the same error in open field costs a second.
 
 ``--self-imitation-rounds R`` follows DAgger with R rounds of
 :func:`sb3_plume.experiments.self_imitation.self_imitation` (``--episodes`` seeds per round, ``--steps``
@@ -58,6 +62,16 @@ from sb3_plume.experiments.training import build_model, make_training_env, split
 POLISH_STREAM = 7
 
 
+def wall_step_weight(plume_config, weight: float, distance: float):
+    """A DAgger step weight: ``weight`` within ``distance`` m of a wall of the area, 1 elsewhere."""
+    (x0, x1), (y0, y1) = plume_config.x_range, plume_config.y_range
+
+    def step_weight(info) -> float:
+        x, y = float(info["position"][0]), float(info["position"][1])
+        return weight if min(x - x0, x1 - x, y - y0, y1 - y) < distance else 1.0
+    return step_weight
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, required=True)
@@ -79,6 +93,9 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--polish-steps", type=int, default=0, help="fitting steps on the whole dataset after DAgger")
     parser.add_argument("--polish-lr", type=float, default=1e-4, help="their learning rate")
+    parser.add_argument("--wall-weight", type=float, default=1.0, metavar="W",
+                        help="weight in the fit of the steps within --wall-distance of a wall (default 1: none)")
+    parser.add_argument("--wall-distance", type=float, default=10.0, metavar="D", help="m (default 10)")
     parser.add_argument("--no-dagger", action="store_true", help="skip DAgger (continue an --init model)")
     parser.add_argument("--self-imitation-rounds", type=int, default=0)
     parser.add_argument("--candidates", type=int, default=4)
@@ -97,6 +114,10 @@ def main() -> int:
         parser.error(f"--polish-lr {args.polish_lr}: must be a positive learning rate, e.g. 1e-4")
     if args.self_imitation_rounds < 0:
         parser.error(f"--self-imitation-rounds {args.self_imitation_rounds}: must be >= 0")
+    if not (math.isfinite(args.wall_weight) and args.wall_weight > 0):
+        parser.error(f"--wall-weight {args.wall_weight}: must be a positive weight, e.g. 4 (1 = unweighted)")
+    if not (math.isfinite(args.wall_distance) and args.wall_distance > 0):
+        parser.error(f"--wall-distance {args.wall_distance}: must be a positive distance in m, e.g. 10")
     torch.set_num_threads(1)
     settings = DaggerSettings(args.iterations, args.episodes, args.steps, args.batch_size, args.expert_decay)
     self_settings = None
@@ -147,8 +168,13 @@ def main() -> int:
 
     self_rounds, polish = [], None
     make_env = lambda: gym.make(PLUME_TRACKING_ID, **env_kwargs)  # noqa: E731
+    step_weight = None
+    if args.wall_weight != 1.0:
+        probe_env = make_env()
+        step_weight = wall_step_weight(probe_env.unwrapped.task.plume_config, args.wall_weight, args.wall_distance)
+        probe_env.close()
     if not args.no_dagger:
-        dataset = dagger(model, expert, make_env, settings, args.seed, logger("round"))
+        dataset = dagger(model, expert, make_env, settings, args.seed, logger("round"), step_weight=step_weight)
         if args.polish_steps:
             # After the rounds, on a stream of its own: the DAgger generator (and anything after) is left untouched.
             loss = fit_actor(model, dataset, args.polish_steps, args.batch_size,
@@ -166,6 +192,8 @@ def main() -> int:
               "env_kwargs": {k: list(v) if isinstance(v, tuple) else v for k, v in env_kwargs.items()},
               "settings": None if args.no_dagger else vars(settings), "seed": args.seed, "rounds": rounds,
               "polish": polish,
+              "wall_weight": None if step_weight is None else {"weight": args.wall_weight,
+                                                               "distance_m": args.wall_distance},
               "self_imitation": None if self_settings is None else vars(self_settings), "self_rounds": self_rounds,
               "wall_s": round(time.perf_counter() - started, 1)}
     (args.out / "dagger.json").write_text(json.dumps(record, indent=1) + "\n")

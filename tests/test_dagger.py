@@ -78,13 +78,8 @@ def test_with_a_mixture_the_memory_advances_with_the_executed_action_whoever_cho
 def test_fit_actor_learns_labels_that_need_memory_from_random_executed_actions():
     # The executed actions are noise and the labels recall the cue of step 0: only a memory that reads the
     # whole executed history can fit them.
-    model, rng, env = cue_model(), np.random.default_rng(0), CueRecallEnv()
-    episodes = []
-    for k in range(64):
-        obs, _ = env.reset(seed=k)
-        observations = np.vstack([obs[None], np.zeros((10, 2), dtype=np.float32)])
-        actions = rng.uniform(-1, 1, size=(10, 1)).astype(np.float32)
-        episodes.append(RelabelledEpisode(observations, actions, np.full((10, 1), GAIN * obs[0], np.float32), False))
+    model, rng = cue_model(), np.random.default_rng(0)
+    episodes = _cue_episodes(64, rng)
     before, _ = evaluate_policy(model, model.get_env(), n_eval_episodes=10)
     loss = fit_actor(model, episodes, 300, batch_size=16, rng=rng)
     after, _ = evaluate_policy(model, model.get_env(), n_eval_episodes=10)
@@ -92,6 +87,59 @@ def test_fit_actor_learns_labels_that_need_memory_from_random_executed_actions()
     assert after > -1.0 > before  # memoryless best is -9; the expert's own return is -0.4
     for name, tensor in model.actor.state_dict().items():
         th.testing.assert_close(model.actor_target.state_dict()[name], tensor)
+
+
+def _cue_episodes(k_episodes: int, rng: np.random.Generator) -> list[RelabelledEpisode]:
+    env, episodes = CueRecallEnv(), []
+    for k in range(k_episodes):
+        obs, _ = env.reset(seed=k)
+        observations = np.vstack([obs[None], np.zeros((10, 2), dtype=np.float32)])
+        actions = rng.uniform(-1, 1, size=(10, 1)).astype(np.float32)
+        episodes.append(RelabelledEpisode(observations, actions, np.full((10, 1), GAIN * obs[0], np.float32), False))
+    return episodes
+
+
+def _fitted_actor(episodes):
+    model = cue_model()
+    fit_actor(model, episodes, 20, batch_size=8, rng=np.random.default_rng(3))
+    return model.actor.state_dict()
+
+
+def test_fit_actor_weights_steps_and_ignores_labels_of_weight_zero():
+    base = _cue_episodes(16, np.random.default_rng(0))
+    ones = [RelabelledEpisode(e.observations, e.actions, e.labels, e.success, np.ones(10, np.float32)) for e in base]
+    weights = np.r_[np.ones(5), np.zeros(5)].astype(np.float32)
+    half = [RelabelledEpisode(e.observations, e.actions, e.labels, e.success, weights) for e in base]
+    garbage = []
+    for e in base:  # the labels of the zero-weight steps replaced by nonsense
+        labels = e.labels.copy()
+        labels[5:] = -0.9
+        garbage.append(RelabelledEpisode(e.observations, e.actions, labels, e.success, weights))
+    unweighted, with_ones = _fitted_actor(base), _fitted_actor(ones)
+    for name in unweighted:  # weights of 1 are the unweighted fit, bit for bit
+        assert th.equal(unweighted[name], with_ones[name]), name
+    with_half, with_garbage = _fitted_actor(half), _fitted_actor(garbage)
+    for name in with_half:
+        assert th.equal(with_half[name], with_garbage[name]), name
+    assert any(not th.equal(with_half[name], unweighted[name]) for name in unweighted)
+    bad = [RelabelledEpisode(e.observations, e.actions, e.labels, e.success, np.full(10, -1.0, np.float32))
+           for e in base[:1]]
+    with pytest.raises(ValueError, match="weights must be 10 finite numbers >= 0"):
+        fit_actor(cue_model(), bad, 1)
+
+
+def test_rollout_step_weight_reads_the_info_the_label_came_from():
+    seen = []
+
+    def step_weight(info):
+        seen.append(info)
+        return 1.0 + len(seen)
+
+    [episode] = rollout_relabelled(cue_model(), CueExpert(), CueRecallEnv(), [2], 0.0, np.random.default_rng(0),
+                                   step_weight=step_weight)
+    np.testing.assert_array_equal(episode.weights, np.arange(2, 12, dtype=np.float32))
+    [plain] = rollout_relabelled(cue_model(), CueExpert(), CueRecallEnv(), [2], 0.0, np.random.default_rng(0))
+    assert plain.weights is None
 
 
 def test_dagger_teaches_the_expert_on_the_agents_own_rollouts():

@@ -41,6 +41,8 @@ def test_tune_navigator_keeps_the_better_setting_and_writes_every_one_tried(tmp_
     ("dagger_navigator.py", ["--polish-steps", "5", "--polish-lr", "0"], "--polish-lr 0.0: must be a positive"),
     ("dagger_navigator.py", ["--max-episode-seconds", "0"], "--max-episode-seconds 0.0: must be a positive"),
     ("dagger_navigator.py", ["--max-episode-seconds", "nan"], "--max-episode-seconds nan: must be a positive"),
+    ("dagger_navigator.py", ["--wall-weight", "0"], "--wall-weight 0.0: must be a positive weight"),
+    ("dagger_navigator.py", ["--wall-weight", "4", "--wall-distance", "-1"], "--wall-distance -1.0: must be"),
 ])
 def test_bad_input_is_one_line_naming_the_value(tmp_path, script, args, message):
     proc = run_script(script, *args, "--out", str(tmp_path / "out.md" if script.startswith("tune") else tmp_path))
@@ -83,4 +85,17 @@ def test_dagger_max_episode_seconds_sets_the_rollouts_time_limit(tmp_path):
     assert proc.returncode == 0, proc.stderr
     record = json.loads((tmp_path / "dagger.json").read_text())
     assert record["env_kwargs"]["max_episode_seconds"] == 12.0
+    assert record["wall_weight"] is None
     assert "--max-episode-seconds 12" in record["command"]
+
+
+def test_wall_step_weight_counts_the_distance_to_the_nearest_wall():
+    import importlib.util
+
+    from sb3_plume.simulator import PlumeConfig
+
+    spec = importlib.util.spec_from_file_location("dagger_navigator", ROOT / "scripts" / "dagger_navigator.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    weight = module.wall_step_weight(PlumeConfig(), 4.0, 10.0)  # area x in [0, 100], y in [-50, 50] m
+    assert [weight({"position": p}) for p in ((50, 0), (9, 0), (50, 41), (95, -45), (11, -39))] == [1, 4, 4, 4, 1]

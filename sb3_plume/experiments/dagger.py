@@ -45,16 +45,19 @@ class RelabelledEpisode:
     :param actions: (T, action_dim) executed actions (what the agent's memory read)
     :param labels: (T, action_dim) the expert's action at each step
     :param success: the episode ended at the source
+    :param weights: (T,) weight of each step in the fit, or None for 1 everywhere
     """
 
     observations: np.ndarray
     actions: np.ndarray
     labels: np.ndarray
     success: bool
+    weights: np.ndarray | None = None
 
 
 def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert_probability: float,
-                       rng: np.random.Generator, action_noise_std: float = 0.0) -> list[RelabelledEpisode]:
+                       rng: np.random.Generator, action_noise_std: float = 0.0,
+                       step_weight: Callable[[dict[str, Any]], float] | None = None) -> list[RelabelledEpisode]:
     """One episode per reset seed, acting with the expert's action with probability ``expert_probability``
     per step and the model's otherwise, every step labelled by the expert.
 
@@ -65,6 +68,9 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
     :param env: a single Gymnasium env with the model's spaces
     :param action_noise_std: std of Gaussian noise added to the model's (scaled, [-1, 1]) action when it acts,
         clipped back to [-1, 1]; 0 = deterministic
+    :param step_weight: None, or a function of a step's ``info`` (the one its label was computed from) giving the
+        step's weight in :func:`fit_actor`, e.g. more weight near the walls, where an imitation error ends the
+        episode
     """
     if not (0.0 <= expert_probability <= 1.0):
         raise ValueError(f"expert_probability={expert_probability!r} must be in [0, 1]")
@@ -82,10 +88,12 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
         obs, info = env.reset(seed=int(seed))
         expert.reset(obs, info)
         states = policy.initial_state(1)
-        observations, actions, labels = [obs], [], []
+        observations, actions, labels, weights = [obs], [], [], []
         terminated = truncated = False
         while not (terminated or truncated):
             label = policy.scale_action(np.asarray(expert.act(obs, info), dtype=np.float32).reshape(1, -1))
+            if step_weight is not None:
+                weights.append(float(step_weight(info)))
             obs_tensor = policy.flatten_obs(th.as_tensor(np.asarray(obs)[None], device=policy.device))
             with th.no_grad():
                 if rng.random() < expert_probability:
@@ -104,7 +112,8 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
             labels.append(label[0])
         episodes.append(RelabelledEpisode(np.asarray(observations, dtype=np.float32),
                                           np.asarray(actions, dtype=np.float32), np.asarray(labels, dtype=np.float32),
-                                          bool(info.get("is_success", False))))
+                                          bool(info.get("is_success", False)),
+                                          np.asarray(weights, dtype=np.float32) if step_weight is not None else None))
     return episodes
 
 
@@ -113,7 +122,9 @@ def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int,
     """``gradient_steps`` supervised steps of the actor (and a copy into its target) on ``episodes``.
 
     Each step draws ``batch_size`` whole episodes uniformly, zero-pads them to the longest, runs the actor's
-    memory over the executed (observation, action) history and regresses its output on the labels.
+    memory over the executed (observation, action) history and regresses its output on the labels: the loss is
+    the squared error averaged over the batch's real steps, weighted by the episodes' ``weights`` where they
+    have them (a weighted mean, so its scale does not depend on the weights' scale).
 
     :param learning_rate: Adam's step size for the actor (its RNN group keeps the policy's ``rnn_lr_scale``);
         default: the model's initial learning rate, ``lr_schedule(1)``, whatever a previous ``learn`` or
@@ -129,6 +140,10 @@ def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int,
         if steps < 1 or len(episode.observations) != steps + 1 or len(episode.labels) != steps:
             raise ValueError(f"episode {k}: needs T >= 1 actions and labels and T + 1 observations; got "
                              f"{steps} actions, {len(episode.labels)} labels, {len(episode.observations)} observations")
+        if episode.weights is not None and (episode.weights.shape != (steps,) or not np.all(episode.weights >= 0)
+                                            or not np.all(np.isfinite(episode.weights))):
+            raise ValueError(f"episode {k}: weights must be {steps} finite numbers >= 0, one per step; got shape "
+                             f"{episode.weights.shape}")
     rng = np.random.default_rng() if rng is None else rng
     device = model.device
     lengths = np.array([len(e.actions) for e in episodes])
@@ -138,12 +153,15 @@ def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int,
     observations = np.zeros((n, longest, obs_dim), dtype=np.float32)
     actions = np.zeros((n, longest, action_dim), dtype=np.float32)
     labels = np.zeros((n, longest, action_dim), dtype=np.float32)
+    weights = np.zeros((n, longest), dtype=np.float32)  # 0 on the padding: the mask and the weights in one
     for i, episode in enumerate(episodes):
         steps = lengths[i]
         observations[i, :steps] = episode.observations[:steps]
         actions[i, :steps] = episode.actions
         labels[i, :steps] = episode.labels
-    observations_t, actions_t, labels_t = (th.as_tensor(a, device=device) for a in (observations, actions, labels))
+        weights[i, :steps] = 1.0 if episode.weights is None else episode.weights
+    observations_t, actions_t, labels_t, weights_t = (th.as_tensor(a, device=device)
+                                                      for a in (observations, actions, labels, weights))
     lengths_t = th.as_tensor(lengths, device=device)
     actor = model.actor
     learning_rate = float(model.lr_schedule(1.0) if learning_rate is None else learning_rate)
@@ -158,11 +176,12 @@ def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int,
         act = actions_t[index, :steps].transpose(0, 1)
         target = labels_t[index, :steps].transpose(0, 1)
         mask = (th.arange(steps, device=device)[:, None] < lengths_t[index][None, :]).float()
+        weight = weights_t[index, :steps].transpose(0, 1)
         with model._rnn_precision():
             memory = actor.memory_sequence(obs, act)[:-1]
         pre_actions = actor.pre_activation(obs, memory)
         squared_error = ((th.tanh(pre_actions) - target) ** 2).sum(dim=-1)
-        loss = (squared_error * mask).sum() / mask.sum()
+        loss = (squared_error * weight).sum() / weight.sum().clamp_min(1e-8)
         if model.actor_regularization > 0:
             penalty = ((pre_actions**2).sum(dim=-1) * mask).sum() / mask.sum()
             loss = loss + model.actor_regularization * penalty
@@ -202,13 +221,15 @@ class DaggerSettings:
 
 
 def dagger(model, expert, make_env: Callable[[], gym.Env], settings: DaggerSettings, seed: int,
-           log: Callable[[dict[str, Any]], None] | None = None) -> list[RelabelledEpisode]:
+           log: Callable[[dict[str, Any]], None] | None = None,
+           step_weight: Callable[[dict[str, Any]], float] | None = None) -> list[RelabelledEpisode]:
     """Rounds 0 … ``settings.iterations`` of rollouts and fits on the aggregated dataset; returns the dataset.
 
     Round i's rollouts are reset with ``episode_seed(seed, DAGGER_ENV_INDEX + i, k)``. ``log`` receives, per
     round: round, expert_probability, episodes, success (share of the round's rollouts at the source;
     with probability 0 it is the agent's own success rate on the rollout distribution), dataset
-    episodes and the fit's final loss.
+    episodes and the fit's final loss. ``step_weight`` weights the steps of the fit (see
+    :func:`rollout_relabelled`).
     """
     settings.validate()
     rng = np.random.default_rng(seed)
@@ -218,7 +239,7 @@ def dagger(model, expert, make_env: Callable[[], gym.Env], settings: DaggerSetti
         for i in range(settings.iterations + 1):
             probability = settings.expert_decay**i if i else 1.0
             seeds = [episode_seed(seed, DAGGER_ENV_INDEX + i, k) for k in range(settings.episodes)]
-            rollouts = rollout_relabelled(model, expert, env, seeds, probability, rng)
+            rollouts = rollout_relabelled(model, expert, env, seeds, probability, rng, step_weight=step_weight)
             dataset.extend(rollouts)
             loss = fit_actor(model, dataset, settings.gradient_steps, settings.batch_size, rng)
             if log is not None:

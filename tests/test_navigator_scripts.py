@@ -99,3 +99,23 @@ def test_wall_step_weight_counts_the_distance_to_the_nearest_wall():
     spec.loader.exec_module(module)
     weight = module.wall_step_weight(PlumeConfig(), 4.0, 10.0)  # area x in [0, 100], y in [-50, 50] m
     assert [weight({"position": p}) for p in ((50, 0), (9, 0), (50, 41), (95, -45), (11, -39))] == [1, 4, 4, 4, 1]
+
+
+def test_trial_outcomes_counts_exits_by_wall_and_the_time_after_first_detection(tmp_path):
+    found = {"success": True, "outcome": "found", "first_detection_time": 2.0, "search_time": 5.0,
+             "source": [10.0, 0.0], "trajectory": [[16.0, 8.0], [15.0, 8.0], [13.0, 4.0], [12, 2], [11, 1], [10, 0]]}
+    lost = {"success": False, "outcome": "left_area", "first_detection_time": 1.0, "search_time": None,
+            "source": [10.0, 0.0], "trajectory": [[1.0, 0.0], [-0.5, 0.0]]}
+    never = {"success": False, "outcome": "timeout", "first_detection_time": None, "search_time": None,
+             "source": [10.0, 0.0], "trajectory": [[50.0, 0.0]]}
+    path = tmp_path / "result.json"
+    path.write_text(json.dumps({"successes": 1, "episodes": 3, "trials": [found, lost, never]}))
+    proc = run_script("trial_outcomes.py", str(path))
+    assert proc.returncode == 0, proc.stderr
+    assert "outcomes: {'found': 1, 'left_area': 1, 'timeout': 1}" in proc.stdout
+    assert "never detected: 1" in proc.stdout and "exits by wall: {'x = 0': 1}" in proc.stdout
+    assert "[2.0, 5.0, 3.0]" in proc.stdout  # detected at (13, 4): 5 m from the source, 3 s before reaching it
+    bare = tmp_path / "bare.json"
+    bare.write_text(json.dumps({"successes": 0, "episodes": 1, "trials": [{**never, "trajectory": None}]}))
+    proc = run_script("trial_outcomes.py", str(bare))
+    assert proc.returncode != 0 and "Traceback" not in proc.stderr and "no trajectories" in proc.stderr

@@ -1,0 +1,72 @@
+"""How trials ended, from ``sb3_plume evaluate --json`` files: outcomes, exits by wall, time after first detection.
+
+    python scripts/trial_outcomes.py RESULT.json [RESULT.json ...] [--x-range 0 100] [--y-range -50 50]
+
+Per file: successes; the outcomes (found, timeout, left_area); the trials that never detected odour; which wall
+each exit crossed; and, over the successful trials, the mean time of the first detection, the straight-line
+distance (m) from the robot's position then to the source and the mean time (s) from then to the source. The
+files need their trajectories (do not pass ``--no-trajectories``). Used in ``docs/training.md`` (session 9).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+
+def exit_wall(position, x_range, y_range) -> str:
+    """The wall a position outside the area lies beyond (x = x0, x = x1, y = y0 or y = y1)."""
+    x, y = position
+    (x0, x1), (y0, y1) = x_range, y_range
+    if x < x0:
+        return f"x = {x0:g}"
+    if x > x1:
+        return f"x = {x1:g}"
+    return f"y = {y0:g}" if y < y0 else f"y = {y1:g}"
+
+
+def summarise(result: dict, x_range, y_range) -> dict:
+    trials = result["trials"]
+    if any(t.get("trajectory") is None for t in trials):
+        raise ValueError("the file has no trajectories: rerun sb3_plume evaluate without --no-trajectories")
+    after = []
+    for t in trials:
+        if t["success"] and t["first_detection_time"] is not None:
+            path = np.asarray(t["trajectory"])
+            k = min(int(round(t["first_detection_time"])), len(path) - 1)  # one trajectory point per 1-s step
+            distance = float(np.hypot(*(path[k] - np.asarray(t["source"]))))
+            after.append((t["first_detection_time"], distance, t["search_time"] - t["first_detection_time"]))
+    return {
+        "successes": f"{result['successes']}/{result['episodes']}",
+        "outcomes": dict(Counter(t["outcome"] for t in trials)),
+        "never detected": sum(t["first_detection_time"] is None for t in trials),
+        "exits by wall": dict(Counter(exit_wall(t["trajectory"][-1], x_range, y_range)
+                                      for t in trials if t["outcome"] == "left_area")),
+        "successes: mean first detection (s), distance then (m), time after (s)":
+            [round(float(v), 1) for v in np.mean(after, axis=0)] if after else None,
+    }
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("files", type=Path, nargs="+")
+    parser.add_argument("--x-range", type=float, nargs=2, default=(0.0, 100.0), metavar=("X0", "X1"))
+    parser.add_argument("--y-range", type=float, nargs=2, default=(-50.0, 50.0), metavar=("Y0", "Y1"))
+    args = parser.parse_args()
+    for path in args.files:
+        try:
+            summary = summarise(json.loads(path.read_text()), args.x_range, args.y_range)
+        except (OSError, ValueError, KeyError) as exc:
+            parser.error(f"{path}: {exc}")
+        print(path)
+        for key, value in summary.items():
+            print(f"  {key}: {value}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

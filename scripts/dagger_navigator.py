@@ -118,6 +118,9 @@ def main() -> int:
         parser.error(f"--wall-weight {args.wall_weight}: must be a positive weight, e.g. 4 (1 = unweighted)")
     if not (math.isfinite(args.wall_distance) and args.wall_distance > 0):
         parser.error(f"--wall-distance {args.wall_distance}: must be a positive distance in m, e.g. 10")
+    if args.max_episode_seconds is not None and not (math.isfinite(args.max_episode_seconds)
+                                                     and args.max_episode_seconds > 0):
+        parser.error(f"--max-episode-seconds {args.max_episode_seconds}: must be a positive number of seconds")
     torch.set_num_threads(1)
     settings = DaggerSettings(args.iterations, args.episodes, args.steps, args.batch_size, args.expert_decay)
     self_settings = None
@@ -143,8 +146,6 @@ def main() -> int:
     if args.wind_angle_range is not None:
         env_kwargs["wind_angle_range"] = tuple(args.wind_angle_range)
     if args.max_episode_seconds is not None:
-        if not (math.isfinite(args.max_episode_seconds) and args.max_episode_seconds > 0):
-            parser.error(f"--max-episode-seconds {args.max_episode_seconds}: must be a positive number of seconds")
         env_kwargs["max_episode_seconds"] = float(args.max_episode_seconds)
     if args.init is not None:
         if args.init.suffix != ".zip" or not args.init.is_file():

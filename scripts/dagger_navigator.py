@@ -46,6 +46,7 @@ import numpy as np
 import torch
 
 from sb3_plume.envs import PLUME_TRACKING_ID
+from sb3_plume.envs.task import observation_env_kwargs
 from sb3_plume.experiments.dagger import DaggerSettings, dagger, fit_actor
 from sb3_plume.experiments.policies import (
     NAVIGATOR_METHODS,
@@ -155,6 +156,11 @@ def main() -> int:
     else:
         model = build_model("rtd3", kwargs, make_training_env(args.zeta_range[0], args.seed, env_kwargs, 1),
                             args.seed)
+    observation = observation_env_kwargs(env_kwargs)
+    recorded = getattr(model, "observation_env_kwargs", None)
+    if recorded is not None and recorded != observation:
+        parser.error(f"--init {args.init} was trained on the observation {recorded}, but --config gives {observation}")
+    model.observation_env_kwargs = observation  # saved with the model: evaluation rebuilds this observation
     args.out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     rounds = []

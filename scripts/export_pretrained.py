@@ -107,6 +107,11 @@ def main() -> None:
                              f"{'—' if mean is None else f'{mean:.1f}'} | {'—' if std is None else f'{std:.1f}'} |")
     if args.note:
         lines += ["", args.note]
+    observation = getattr(model, "observation_env_kwargs", None)
+    if observation:  # recorded by the training scripts; the manifest carries it
+        lines += ["", f"Observation: env keywords `{json.dumps(observation)}` (in `manifest.json`; `sb3_plume "
+                  "evaluate` and the scripts apply them). Your own env needs the same: "
+                  f"`gym.make('{PLUME_TRACKING_ID}', **{observation!r})`."]
     lines += ["", f"Use: `sb3_plume evaluate --method {algo} --model pretrained:" + args.name + " --zeta 5`, or",
               f"`sb3_plume.pretrained.load({args.name!r})` for the policy.", ""]
     (folder / "README.md").write_text("\n".join(lines))

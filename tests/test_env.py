@@ -312,6 +312,37 @@ def test_observe_position_appends_the_scaled_position():
     np.testing.assert_array_equal(obs5, obs7[:5])
 
 
+def test_log_delta_encoding_maps_the_time_since_detection():
+    """``delta_encoding="log"``: log(1 + delta) / log(1 + delta_max), 1 before any detection, the rest unchanged."""
+    linear = PlumeTrackingEnv(zeta=5.0, delta_max=400.0)
+    log = PlumeTrackingEnv(zeta=5.0, delta_max=400.0, delta_encoding="log")
+    gym_check_env(log, skip_render_check=True)
+    obs_lin, _ = linear.reset(seed=3)
+    obs_log, _ = log.reset(seed=3)
+    seen = set()
+    for _ in range(60):
+        delta = float(log.unwrapped.task.time_since_detection(np.array([0]))[0])
+        np.testing.assert_array_equal(obs_lin[[0, 1, 2, 3]], obs_log[[0, 1, 2, 3]])  # same trial, same robot
+        expected = 1.0 if not math.isfinite(delta) else math.log1p(min(delta, 400.0)) / math.log1p(400.0)
+        assert obs_log[4] == pytest.approx(expected, abs=1e-6)
+        assert obs_lin[4] == pytest.approx(1.0 if not math.isfinite(delta) else min(delta, 400.0) / 400.0, abs=1e-6)
+        seen.add(round(delta))
+        action = np.array([0.2], dtype=np.float32)
+        obs_lin, _, done_lin, _, _ = linear.step(action)
+        obs_log, _, done_log, _, _ = log.step(action)
+        assert done_lin == done_log
+        if done_log:
+            break
+    assert len(seen) > 3  # the trial met odour and lost it, so delta took several values
+    # 3 s after a loss: 0.0075 linearly, 0.23 on the log scale.
+    assert math.log1p(3.0) / math.log1p(400.0) == pytest.approx(0.231, abs=1e-3)
+
+
+def test_bad_delta_encoding_is_rejected():
+    with pytest.raises(ValueError, match=r"delta_encoding='cubic' must be one of \('linear', 'log'\)"):
+        PlumeTrackingEnv(delta_encoding="cubic")
+
+
 def test_zeta_and_wind_direction_randomization_per_reset():
     """``zeta_range`` / ``wind_angle_range`` draw a turbulence and a turned mean wind at every reset."""
     env = gym.make("sb3_plume/PlumeTracking-v0", zeta_range=[2.0, 6.0], wind_angle_range=(-45.0, 45.0),

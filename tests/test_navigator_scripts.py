@@ -119,3 +119,30 @@ def test_trial_outcomes_counts_exits_by_wall_and_the_time_after_first_detection(
     bare.write_text(json.dumps({"successes": 0, "episodes": 1, "trials": [{**never, "trajectory": None}]}))
     proc = run_script("trial_outcomes.py", str(bare))
     assert proc.returncode != 0 and "Traceback" not in proc.stderr and "no trajectories" in proc.stderr
+
+
+def test_the_observation_settings_travel_with_the_model_into_exports_and_evaluation(tmp_path):
+    """A student trained on a log-scaled delta is evaluated on a log-scaled delta, from its .zip and its export."""
+    from sb3_plume.experiments.evaluation import EvaluationConfig, make_env
+    from sb3_plume.experiments.policies import ModelPolicy, load_model
+    from sb3_plume.recurrent_td3 import export_policy
+
+    config = ROOT / "zoo_configs" / "probes" / "rtd3_recipe_position_logdelta.yml"
+    proc = run_script("dagger_navigator.py", "--out", str(tmp_path), "--config", str(config), "--iterations", "0",
+                      "--episodes", "1", "--steps", "1", "--batch-size", "1", "--seed", "3")
+    assert proc.returncode == 0, proc.stderr
+    expected = {"observe_position": True, "delta_max": 400, "delta_encoding": "log"}
+    model = load_model("rtd3", str(tmp_path / "model.zip"))
+    assert model.observation_env_kwargs == expected
+    folder = export_policy(model, tmp_path / "export", env_id="sb3_plume/PlumeTracking-v0")
+    assert json.loads((folder / "manifest.json").read_text())["observation_env_kwargs"] == expected
+    for loaded in (model, load_model("rtd3", str(folder))):
+        policy = ModelPolicy(loaded)
+        assert policy.env_kwargs == expected
+        env = make_env(EvaluationConfig(zeta=2.0, episodes=1, workers=1, progress=False), policy)
+        assert (env.task.task.delta_encoding, env.task.task.delta_max) == ("log", 400.0)
+    # --init refuses a config whose observation differs from the model's.
+    proc = run_script("dagger_navigator.py", "--out", str(tmp_path / "again"), "--init", str(tmp_path / "model.zip"),
+                      "--iterations", "0", "--episodes", "1", "--steps", "1", "--batch-size", "1")
+    assert proc.returncode != 0 and "Traceback" not in proc.stderr
+    assert "was trained on the observation" in proc.stderr, proc.stderr

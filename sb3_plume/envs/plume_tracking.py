@@ -45,12 +45,13 @@ class PlumeTrackingEnv(gym.Env):
     | 1 | vy = v sin(psi) | -v | v | m/s |
     | 2 | ux, measured wind | -wind_obs_max | wind_obs_max | m/s |
     | 3 | uy, measured wind | -wind_obs_max | wind_obs_max | m/s |
-    | 4 | delta, time since the last detection / delta_max, 1 before any detection | 0 | 1 | - |
+    | 4 | delta, time since the last detection / delta_max, 1 before any detection (see below) | 0 | 1 | - |
     | 5 | only with ``observe_position=True``: (x - x_centre) / half the area's width | -1 | 1 | - |
     | 6 | only with ``observe_position=True``: (y - y_centre) / half the area's height | -1 | 1 | - |
 
     ``observe_position=True`` (not the paper: its robot has a positioning sensor that eq. 2 leaves out) makes
-    it ``Box((7,), float32)``.
+    it ``Box((7,), float32)``. ``delta_encoding="log"`` (not the paper) reports delta as
+    log(1 + delta / 1 s) / log(1 + delta_max / 1 s), which resolves the first seconds after a loss.
 
     ## Rewards
 
@@ -109,7 +110,7 @@ class PlumeTrackingEnv(gym.Env):
     - v0: initial version (F02 model, coloured boundary noise with gain 0.2 zeta^1.5, threshold 100).
       Later additions are opt-in keywords whose defaults keep v0's behaviour: ``detection_reward``
       (default 1, the paper), ``random_source`` (default False), ``distance_shaping`` (default 0) and
-      ``observe_position`` (default False).
+      ``observe_position`` (default False), ``delta_encoding`` (default ``"linear"``).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}

@@ -26,6 +26,17 @@ REWARD_FAILURE = -100.0
 RESET_OPTION_KEYS = frozenset({"start", "source", "heading"})
 #: Observation size with ``observe_position`` (eq. 2's five components and the scaled position).
 OBSERVATION_SIZE_WITH_POSITION = 7
+#: How delta (the time since the last detection) can be reported: see ``TaskConfig.delta_encoding``.
+DELTA_ENCODINGS = ("linear", "log")
+#: Task settings that change what an observation means (not its size alone): a policy trained with them needs
+#: the same at test time, so they travel with the model (``observation_env_kwargs``).
+OBSERVATION_KEYWORDS = ("observe_position", "delta_max", "delta_encoding", "wind_obs_max")
+
+
+def observation_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """The keywords of ``env_kwargs`` that shape the observation (:data:`OBSERVATION_KEYWORDS`), to store with a
+    model trained on that env."""
+    return {key: env_kwargs[key] for key in OBSERVATION_KEYWORDS if key in env_kwargs}
 
 
 @dataclass(frozen=True)
@@ -44,6 +55,10 @@ class TaskConfig:
         (the paper's protocol); the agent acts from the first detection on
     :param delta_max: the non-detection period delta is reported as min(delta, delta_max) / delta_max;
         before the first detection it is 1
+    :param delta_encoding: ``"linear"`` (the paper): min(delta, delta_max) / delta_max; ``"log"``:
+        log(1 + min(delta, delta_max) / 1 s) / log(1 + delta_max / 1 s), which spends as much of [0, 1] on the
+        first seconds after a loss (where surge-and-cast decisions fall: 3 s is 0.03 linearly, 0.30 in log with
+        delta_max = 100 s) as on minutes; 1 before the first detection either way
     :param wind_noise_std: std of Gaussian noise added to each measured wind component (m/s)
     :param wind_obs_max: measured wind components are clipped to +-wind_obs_max (m/s)
     :param sensor_time_constant: None for an instantaneous sensor, else 1/alpha (s) of the first-order
@@ -85,6 +100,7 @@ class TaskConfig:
     timeout_is_terminal: bool = True
     zigzag_presearch: bool = True
     delta_max: float = 100.0
+    delta_encoding: str = "linear"
     wind_noise_std: float = 0.0
     wind_obs_max: float = 10.0
     sensor_time_constant: float | None = None
@@ -122,6 +138,8 @@ class TaskConfig:
         for name, value, low, high in checks:
             if not (math.isfinite(value) and low < value <= high):
                 raise ValueError(f"{name}={value!r} is outside the accepted range ({low}, {high}]")
+        if self.delta_encoding not in DELTA_ENCODINGS:
+            raise ValueError(f"delta_encoding={self.delta_encoding!r} must be one of {DELTA_ENCODINGS}")
         for name, value in (("wind_noise_std", self.wind_noise_std), ("start_margin", self.start_margin),
                             ("min_start_distance", self.min_start_distance), ("source_margin", self.source_margin),
                             ("detection_reward", self.detection_reward),
@@ -341,12 +359,17 @@ class PlumeTask:
     def observation(self, ids: np.ndarray | None = None) -> np.ndarray:
         """o = (vx, vy, ux, uy, delta) of the paper's eq. 2, float32, one row per robot.
 
-        (vx, vy) = v (cos psi, sin psi) in m/s; (ux, uy) the measured wind in m/s; delta normalised to
-        [0, 1] by ``delta_max``; with ``observe_position`` also the position scaled to [-1, 1] (dimensionless).
+        (vx, vy) = v (cos psi, sin psi) in m/s; (ux, uy) the measured wind in m/s; delta mapped to [0, 1] by
+        ``delta_max`` and ``delta_encoding``; with ``observe_position`` also the position scaled to [-1, 1]
+        (dimensionless).
         """
         ids = np.arange(self.n) if ids is None else ids
-        v = self.task.speed
-        delta = np.minimum(self.time_since_detection(ids), self.task.delta_max) / self.task.delta_max
+        v, delta_max = self.task.speed, self.task.delta_max
+        delta = np.minimum(self.time_since_detection(ids), delta_max)
+        if self.task.delta_encoding == "log":
+            delta = np.log1p(delta) / math.log1p(delta_max)
+        else:
+            delta = delta / delta_max
         columns = [v * np.cos(self.heading[ids]), v * np.sin(self.heading[ids]),
                    self.measured_wind[ids, 0], self.measured_wind[ids, 1], delta]
         if self.task.observe_position:

@@ -42,6 +42,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
+from sb3_plume.envs.task import observation_env_kwargs
 from sb3_plume.experiments.callbacks import (
     CurriculumStageCallback,
     EpisodeCheckpointCallback,
@@ -137,6 +138,8 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
             state["episodes_before"] = int(before["total_episodes"])
             state["initialized_from"] = str(previous / "model.zip")
         state["initial_parameters"] = parameters_digest(model)
+    # Saved with the model, so evaluation and exports rebuild the observation it was trained on.
+    model.observation_env_kwargs = observation_env_kwargs(env_kwargs)
 
     verbose_formats = ["stdout"] if settings.verbose else []
     model.set_logger(configure(str(settings.output_dir() / "tensorboard" / f"stage{stage}"),

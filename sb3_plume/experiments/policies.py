@@ -74,9 +74,15 @@ class ModelPolicy:
     def __init__(self, model) -> None:
         self.model = model
         self.recurrent = "state" in inspect.signature(model.predict).parameters
-        # A model trained on the observation with the robot's position (7 components) needs it at test time.
+        # The observation a model was trained on, recorded with it (observation_env_kwargs: the sb3_plume
+        # training scripts and weights-only exports keep it); models saved without it are told by their size:
+        # a 7-component observation holds the robot's position.
+        recorded = getattr(model, "observation_env_kwargs", None)
         shape = getattr(getattr(model, "observation_space", None), "shape", None)
-        self.env_kwargs = {"observe_position": True} if shape == (OBSERVATION_SIZE_WITH_POSITION,) else {}
+        if recorded is not None:
+            self.env_kwargs = dict(recorded)
+        else:
+            self.env_kwargs = {"observe_position": True} if shape == (OBSERVATION_SIZE_WITH_POSITION,) else {}
         self._state = None
         self._episode_start = np.ones(1, dtype=bool)
 

@@ -68,7 +68,8 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
     """
     Write a policy's weights and a JSON manifest into the folder ``path``.
 
-    :param model: A trained ``RecurrentTD3`` / ``RDPG`` / SB3 ``TD3`` (``MlpPolicy``), or its policy
+    :param model: A trained ``RecurrentTD3`` / ``RDPG`` / SB3 ``TD3`` (``MlpPolicy``), or its policy; its
+        ``observation_env_kwargs`` attribute (the env keywords of its observation), if set, goes into the manifest
     :param path: Folder to create (or overwrite the two files in)
     :param env_id: Gymnasium id of the env the policy was trained on, recorded in the manifest
     :return: The folder
@@ -86,6 +87,9 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
     activation = params["activation_fn"]
     if ACTIVATIONS.get(activation.__name__) is not activation:
         raise ValueError(f"Activation {activation} cannot be exported; use one of {sorted(ACTIVATIONS)}")
+    # The env settings behind the observation (sb3_plume.envs.task.OBSERVATION_KEYWORDS), where the model
+    # recorded them: an agent trained with, e.g., a log-scaled delta must see the same at test time.
+    recorded = getattr(model, "observation_env_kwargs", None)
     manifest = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
@@ -94,6 +98,7 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
         "observation_space": _box_to_json(policy.observation_space),
         "action_space": _box_to_json(policy.action_space),
         "env_id": env_id,
+        **({"observation_env_kwargs": dict(recorded)} if recorded is not None else {}),
         "versions": {
             "sb3_plume": sb3_plume.__version__,
             "stable_baselines3": stable_baselines3.__version__,
@@ -114,7 +119,8 @@ def load_exported_policy(path: str | Path, device: th.device | str = "cpu") -> R
     :param path: The folder written by ``export_policy``
     :param device: Device to put the policy on
     :return: The policy, in evaluation mode; use ``policy.predict(obs, state, episode_start)`` (a
-        ``TD3Policy`` ignores ``state``: it has none)
+        ``TD3Policy`` ignores ``state``: it has none). Where the manifest records the env keywords of the
+        observation the policy was trained on, they are its ``observation_env_kwargs`` attribute
     """
     folder = Path(path)
     manifest = json.loads((folder / MANIFEST_FILE).read_text())
@@ -134,4 +140,6 @@ def load_exported_policy(path: str | Path, device: th.device | str = "cpu") -> R
     state_dict = th.load(folder / WEIGHTS_FILE, map_location=device, weights_only=True)
     policy.load_state_dict(state_dict)
     policy.set_training_mode(False)
+    if "observation_env_kwargs" in manifest:
+        policy.observation_env_kwargs = dict(manifest["observation_env_kwargs"])
     return policy.to(device)

@@ -146,3 +146,16 @@ def test_the_observation_settings_travel_with_the_model_into_exports_and_evaluat
                       "--iterations", "0", "--episodes", "1", "--steps", "1", "--batch-size", "1")
     assert proc.returncode != 0 and "Traceback" not in proc.stderr
     assert "was trained on the observation" in proc.stderr, proc.stderr
+
+
+def test_imitation_error_splits_the_students_error_by_the_teachers_state():
+    proc = run_script("imitation_error.py", "pretrained:rtd3_plume", "--expert-kwargs",
+                      '{"wall_margin": 6, "lost_time": 3, "max_casts": 1}', "--episodes", "3", "--zeta", "5")
+    assert proc.returncode == 0, proc.stderr
+    rows = [line for line in proc.stdout.splitlines() if line.startswith("| ") and "steps" not in line]
+    states = {row.split(" | ")[0][2:] for row in rows}
+    assert states <= {"surging (odour within lost_time)", "cast leg 1", "zigzag after the last cast"}, states
+    shares = [float(row.rstrip(" |").split(" | ")[-1]) for row in rows]
+    assert sum(shares) == pytest.approx(1.0, abs=0.03)  # the shares split the whole error
+    proc = run_script("imitation_error.py", "pretrained:rtd3_plume", "--expert-kwargs", '{"walls": 1}')
+    assert proc.returncode != 0 and "Traceback" not in proc.stderr and "walls" in proc.stderr

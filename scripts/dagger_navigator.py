@@ -182,7 +182,7 @@ def main() -> int:
         probe_env.close()
     if not args.no_dagger:
         dataset = dagger(model, expert, make_env, settings, args.seed, logger("round"), step_weight=step_weight)
-        if args.polish_steps:
+        if args.polish_steps and dataset:
             # After the rounds, on a stream of its own: the DAgger generator (and anything after) is left untouched.
             loss = fit_actor(model, dataset, args.polish_steps, args.batch_size,
                              np.random.default_rng([args.seed, POLISH_STREAM]), learning_rate=args.polish_lr)

@@ -185,3 +185,45 @@ def test_fit_actor_steps_at_the_stated_rate_and_with_a_float16_gradient_scaler()
     assert any(not th.equal(before[k], v) for k, v in model.actor.state_dict().items())
     fit_actor(model, episodes, 1, batch_size=2, learning_rate=1e-4)
     assert model.actor.optimizer.param_groups[0]["lr"] == 1e-4
+
+
+def test_a_trial_the_presearch_ended_has_no_steps_and_is_scored_as_the_evaluation_does():
+    """The agent acts from the first detection: a zigzag that passed the source, or ran out of time, first ends it."""
+    from sb3_plume.envs import PlumeTrackingEnv
+    from sb3_plume.experiments.dagger import DAGGER_ENV_INDEX, presearch_outcome
+    from sb3_plume.experiments.policies import NavigatorPolicy, build_navigator
+    from sb3_plume.experiments.training import episode_seed
+
+    env = PlumeTrackingEnv(zeta=5.0, max_episode_seconds=400.0, random_source=True)
+    outcomes = {}
+    for seed in range(90000, 90020):  # these seeds hold both kinds (found by scanning them)
+        _, info = env.reset(seed=seed)
+        outcomes[seed] = presearch_outcome(env, info)
+        if outcomes[seed] is not None:
+            assert not info["detected"] and info["presearch_seconds"] > 0
+            assert outcomes[seed] == (info["distance_to_source"] < 3.0)
+            assert outcomes[seed] or info["time"] == pytest.approx(400.0)
+    at_source = [s for s, o in outcomes.items() if o is True]
+    out_of_time = [s for s, o in outcomes.items() if o is False]
+    acting = [s for s, o in outcomes.items() if o is None]
+    assert at_source and out_of_time and acting
+    model = RecurrentTD3("MlpLstmPolicy", env, seed=0, policy_kwargs=dict(features_dim=8, rnn_hidden_size=8,
+                                                                           net_arch=[8]))
+    expert = NavigatorPolicy(build_navigator("surge-cast", wall_margin=6.0))
+    seeds = [at_source[0], out_of_time[0], acting[0]]
+    found, timed_out, acted = rollout_relabelled(model, expert, env, seeds, 1.0, np.random.default_rng(0))
+    assert (len(found.actions), found.success) == (0, True)
+    assert (len(timed_out.actions), timed_out.success) == (0, False)
+    assert found.actions.shape == (0, 1) and found.observations.shape == (1, 5)
+    assert len(acted.actions) >= 1
+    # DAgger keeps them out of its dataset (fit_actor needs steps) and in its success rate.
+    log = []
+    dataset = dagger(model, expert, lambda: PlumeTrackingEnv(zeta=5.0, max_episode_seconds=60.0, random_source=True),
+                     DaggerSettings(iterations=0, episodes=12, gradient_steps=1, batch_size=2), seed=0,
+                     log=log.append)
+    short = PlumeTrackingEnv(zeta=5.0, max_episode_seconds=60.0, random_source=True)
+    ended = sum(presearch_outcome(short, short.reset(seed=episode_seed(0, DAGGER_ENV_INDEX, k))[1]) is not None
+                for k in range(12))
+    assert ended > 0  # in 60 s many zigzags meet no odour
+    assert all(len(e.actions) for e in dataset) and len(dataset) == 12 - ended
+    assert log[0]["episodes"] == 12

@@ -60,8 +60,9 @@ def test_dagger_polish_fits_after_the_rounds_and_leaves_them_unchanged(tmp_path)
         proc = run_script("dagger_navigator.py", "--out", str(out), *common, *extra)
         assert proc.returncode == 0, proc.stderr
     record = json.loads((polished / "dagger.json").read_text())
-    assert {k: record["polish"][k] for k in ("steps", "learning_rate", "dataset_episodes")} == \
-        {"steps": 3, "learning_rate": 3e-4, "dataset_episodes": 2}
+    assert {k: record["polish"][k] for k in ("steps", "learning_rate")} == {"steps": 3, "learning_rate": 3e-4}
+    # The polish fits the whole DAgger dataset: the round's rollouts less trials a pre-search ended (no steps).
+    assert 1 <= record["polish"]["dataset_episodes"] == record["rounds"][-1]["dataset_episodes"] <= 2
     assert [entry["round"] for entry in record["rounds"]] == [0]  # the rounds' log keeps its format
     assert json.loads((plain / "dagger.json").read_text())["polish"] is None
     digest = {name: parameters_digest(RecurrentTD3.load(path))
@@ -76,7 +77,8 @@ def test_dagger_polish_fits_after_the_rounds_and_leaves_them_unchanged(tmp_path)
     finally:
         sys.path.remove(str(ROOT / "scripts"))
     readme = "\n".join(dagger_provenance(polished, "polished_agent"))
-    assert "Then 3 fitting steps at learning rate 0.0003 on all 2 episodes" in readme
+    assert f"Then 3 fitting steps at learning rate 0.0003 on all {record['polish']['dataset_episodes']} episodes" \
+        in readme
 
 
 def test_dagger_max_episode_seconds_sets_the_rollouts_time_limit(tmp_path):

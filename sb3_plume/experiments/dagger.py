@@ -55,6 +55,14 @@ class RelabelledEpisode:
     weights: np.ndarray | None = None
 
 
+def presearch_outcome(env: gym.Env, info: dict[str, Any]) -> bool | None:
+    """How the env's zigzag pre-search ended a trial before any detection: True at the source, False out of time;
+    None when it ended with a detection (the agent acts) or the env has no pre-search (not a plume env)."""
+    if not (info.get("presearch_seconds", 0.0) > 0 and not info.get("detected", True)):
+        return None
+    return bool(info["distance_to_source"] < env.unwrapped.task.task.success_radius)
+
+
 def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert_probability: float,
                        rng: np.random.Generator, action_noise_std: float = 0.0,
                        step_weight: Callable[[dict[str, Any]], float] | None = None) -> list[RelabelledEpisode]:
@@ -71,6 +79,8 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
     :param step_weight: None, or a function of a step's ``info`` (the one its label was computed from) giving the
         step's weight in :func:`fit_actor`, e.g. more weight near the walls, where an imitation error ends the
         episode
+    :return: one episode per seed; one whose pre-search ended the trial (see :func:`presearch_outcome`) has no
+        steps, and ``success`` says whether the pre-search reached the source, as the evaluation scores it
     """
     if not (0.0 <= expert_probability <= 1.0):
         raise ValueError(f"expert_probability={expert_probability!r} must be in [0, 1]")
@@ -89,7 +99,12 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
         expert.reset(obs, info)
         states = policy.initial_state(1)
         observations, actions, labels, weights = [obs], [], [], []
-        terminated = truncated = False
+        # The agent acts from the first detection on. A pre-search that ended without one (it passed within the
+        # success radius, or ran out of time) leaves it nothing to do: the evaluation scores the trial at reset,
+        # so the rollout ends there too, with no steps to learn from (it used to go on, labelled by a teacher
+        # that had never tracked: states the agent never meets in a trial).
+        presearch = presearch_outcome(env, info)
+        terminated = truncated = presearch is not None
         while not (terminated or truncated):
             label = policy.scale_action(np.asarray(expert.act(obs, info), dtype=np.float32).reshape(1, -1))
             if step_weight is not None:
@@ -110,9 +125,11 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
             observations.append(obs)
             actions.append(executed_np[0])
             labels.append(label[0])
+        action_dim = int(np.prod(model.action_space.shape))
         episodes.append(RelabelledEpisode(np.asarray(observations, dtype=np.float32),
-                                          np.asarray(actions, dtype=np.float32), np.asarray(labels, dtype=np.float32),
-                                          bool(info.get("is_success", False)),
+                                          np.asarray(actions, dtype=np.float32).reshape(-1, action_dim),
+                                          np.asarray(labels, dtype=np.float32).reshape(-1, action_dim),
+                                          bool(info.get("is_success", False)) or bool(presearch),
                                           np.asarray(weights, dtype=np.float32) if step_weight is not None else None))
     return episodes
 
@@ -240,8 +257,10 @@ def dagger(model, expert, make_env: Callable[[], gym.Env], settings: DaggerSetti
             probability = settings.expert_decay**i if i else 1.0
             seeds = [episode_seed(seed, DAGGER_ENV_INDEX + i, k) for k in range(settings.episodes)]
             rollouts = rollout_relabelled(model, expert, env, seeds, probability, rng, step_weight=step_weight)
-            dataset.extend(rollouts)
-            loss = fit_actor(model, dataset, settings.gradient_steps, settings.batch_size, rng)
+            dataset.extend(r for r in rollouts if len(r.actions))  # trials a pre-search ended have no steps
+            # Nothing to fit while every trial so far ended in its pre-search (short time limits).
+            loss = fit_actor(model, dataset, settings.gradient_steps, settings.batch_size, rng) if dataset \
+                else float("nan")
             if log is not None:
                 log({"round": i, "expert_probability": probability, "episodes": len(rollouts),
                      "success": float(np.mean([r.success for r in rollouts])), "dataset_episodes": len(dataset),

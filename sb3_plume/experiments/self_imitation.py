@@ -114,7 +114,8 @@ def self_imitation(model, teacher, make_env: Callable[[], gym.Env], settings: Se
                 noisy = rollout_relabelled(model, no_labels, env, [reset_seed] * settings.candidates, 0.0, rng,
                                            action_noise_std=settings.noise_std)
                 episode, was_improved = select_episode(deterministic, noisy, settings.min_gain)
-                dataset.append(episode)
+                if len(episode.actions):  # a pre-search that ended the trial leaves no steps to fit
+                    dataset.append(episode)
                 improved += was_improved
                 successes += deterministic.success
                 if deterministic.success:

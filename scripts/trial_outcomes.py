@@ -1,11 +1,14 @@
 """How trials ended, from ``sb3_plume evaluate --json`` files: outcomes, exits by wall, time after first detection.
 
     python scripts/trial_outcomes.py RESULT.json [RESULT.json ...] [--x-range 0 100] [--y-range -50 50]
+    python scripts/trial_outcomes.py A.json --versus B.json   # the same trials of two methods, side by side
 
 Per file: successes; the outcomes (found, timeout, left_area); the trials that never detected odour; which wall
 each exit crossed; and, over the successful trials, the mean time of the first detection, the straight-line
 distance (m) from the robot's position then to the source and the mean time (s) from then to the source. The
-files need their trajectories (do not pass ``--no-trajectories``). Used in ``docs/training.md`` (session 9).
+files need their trajectories (do not pass ``--no-trajectories``). With ``--versus B.json`` (the same command
+with another method: the same trial seeds) it also counts the trials by (outcome in A, outcome in B). Used in
+``docs/training.md`` (sessions 9 and 10).
 """
 
 from __future__ import annotations
@@ -51,12 +54,31 @@ def summarise(result: dict, x_range, y_range) -> dict:
     }
 
 
+def versus(a: dict, b: dict) -> dict[tuple[str, str], int]:
+    """Trials counted by (outcome in ``a``, outcome in ``b``); the two results must hold the same trial seeds."""
+    seeds_a, seeds_b = [t["seed"] for t in a["trials"]], [t["seed"] for t in b["trials"]]
+    if seeds_a != seeds_b:
+        raise ValueError("the two files hold different trials: run both with the same --episodes and --seed")
+    return dict(Counter((ta["outcome"], tb["outcome"]) for ta, tb in zip(a["trials"], b["trials"], strict=True)))
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("files", type=Path, nargs="+")
     parser.add_argument("--x-range", type=float, nargs=2, default=(0.0, 100.0), metavar=("X0", "X1"))
     parser.add_argument("--y-range", type=float, nargs=2, default=(-50.0, 50.0), metavar=("Y0", "Y1"))
+    parser.add_argument("--versus", type=Path, help="a second result on the same trials: cross-tabulate outcomes")
     args = parser.parse_args()
+    if args.versus is not None:
+        if len(args.files) != 1:
+            parser.error("--versus compares one file with one other")
+        try:
+            pairs = versus(json.loads(args.files[0].read_text()), json.loads(args.versus.read_text()))
+        except (OSError, ValueError, KeyError) as exc:
+            parser.error(str(exc))
+        print(f"outcome in {args.files[0]} | outcome in {args.versus} | trials")
+        for (a, b), n in sorted(pairs.items(), key=lambda item: -item[1]):
+            print(f"{a} | {b} | {n}")
     for path in args.files:
         try:
             summary = summarise(json.loads(path.read_text()), args.x_range, args.y_range)

@@ -161,3 +161,21 @@ def test_imitation_error_splits_the_students_error_by_the_teachers_state():
     assert sum(shares) == pytest.approx(1.0, abs=0.03)  # the shares split the whole error
     proc = run_script("imitation_error.py", "pretrained:rtd3_plume", "--expert-kwargs", '{"walls": 1}')
     assert proc.returncode != 0 and "Traceback" not in proc.stderr and "walls" in proc.stderr
+
+
+def test_trial_outcomes_versus_cross_tabulates_the_same_trials(tmp_path):
+    def trial(seed, outcome):
+        return {"seed": seed, "success": outcome == "found", "outcome": outcome, "first_detection_time": None,
+                "search_time": None, "source": [10.0, 0.0], "trajectory": [[50.0, 0.0]]}
+
+    a, b, other = tmp_path / "a.json", tmp_path / "b.json", tmp_path / "other.json"
+    a.write_text(json.dumps({"successes": 1, "episodes": 3, "trials": [
+        trial(1, "found"), trial(2, "left_area"), trial(3, "left_area")]}))
+    b.write_text(json.dumps({"successes": 3, "episodes": 3, "trials": [
+        trial(1, "found"), trial(2, "found"), trial(3, "found")]}))
+    other.write_text(json.dumps({"successes": 0, "episodes": 1, "trials": [trial(9, "timeout")]}))
+    proc = run_script("trial_outcomes.py", str(a), "--versus", str(b))
+    assert proc.returncode == 0, proc.stderr
+    assert "left_area | found | 2" in proc.stdout and "found | found | 1" in proc.stdout
+    proc = run_script("trial_outcomes.py", str(a), "--versus", str(other))
+    assert proc.returncode != 0 and "Traceback" not in proc.stderr and "different trials" in proc.stderr

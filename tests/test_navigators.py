@@ -257,28 +257,34 @@ def test_surge_cast_wall_turn_turns_off_a_wall_the_same_way_whatever_the_cast_wa
 
     south_east = -math.pi / 2 + math.radians(30)
     for lost_for in (3.5, 5.0, 9.0, 30.0):  # whatever the cast leg and side
-        nav = SurgeCastNavigator(wall_margin=6.0, wall_turn=True)
+        nav = SurgeCastNavigator(wall_margin=6.0, wall_turn=6.0)
         nav.reset(_sensing((40.0, -47.0), 0.0, True, 0.0))
         nav.heading(_sensing((40.0, -47.0), 0.0, True, 0.0))
         assert step(nav, (40.0, -47.0), south_east, lost_for, since=lost_for) == pytest.approx(-70 / 90)
     # Mirrored (30 degrees west of south): clockwise.
-    nav = SurgeCastNavigator(wall_margin=6.0, wall_turn=True)
+    nav = SurgeCastNavigator(wall_margin=6.0, wall_turn=6.0)
     nav.reset(_sensing((40.0, -47.0), 0.0, True, 0.0))
+    nav.heading(_sensing((40.0, -47.0), 0.0, True, 0.0))
     assert step(nav, (40.0, -47.0), -math.pi / 2 - math.radians(30), 4.0) == pytest.approx(70 / 90)
     # Straight at the upwind wall x = 0 from y = 20: toward the area's centre (y = 0), i.e. counter-clockwise,
     # a full quarter turn (100 degrees are needed).
     assert step(nav, (2.0, 20.0), math.pi, 6.0) == -1.0
     # Heading along or away from the wall, or farther than wall_margin: the plain navigator's action.
     for position, heading in (((40.0, -47.0), 0.0), ((40.0, -47.0), math.pi / 2), ((40.0, -40.0), -math.pi / 2)):
-        plain, turning = SurgeCastNavigator(wall_margin=6.0), SurgeCastNavigator(wall_margin=6.0, wall_turn=True)
+        plain, turning = SurgeCastNavigator(wall_margin=6.0), SurgeCastNavigator(wall_margin=6.0, wall_turn=6.0)
         for navigator in (plain, turning):
             navigator.reset(_sensing(position, 0.0, True, 0.0))
             navigator.heading(_sensing(position, 0.0, True, 0.0))
         assert step(plain, position, heading, 4.0) == step(turning, position, heading, 4.0)
-    with pytest.raises(ValueError, match="wall_turn needs a wall_margin"):
-        SurgeCastNavigator(wall_turn=True)
-    with pytest.raises(ValueError, match=r"wall_turn='yes' must be True or False"):
-        SurgeCastNavigator(wall_margin=6.0, wall_turn="yes")
+    # While surging (odour within lost_time) the plume leads: no turn off the wall.
+    plain, turning = SurgeCastNavigator(wall_margin=6.0), SurgeCastNavigator(wall_margin=6.0, wall_turn=6.0)
+    for navigator in (plain, turning):
+        navigator.reset(_sensing((40.0, -47.0), 0.0, True, 0.0))
+    assert step(plain, (40.0, -47.0), south_east, 1.0, True, 0.0) == \
+        step(turning, (40.0, -47.0), south_east, 1.0, True, 0.0)
+    for bad in (True, 0.0, 50.0):
+        with pytest.raises(ValueError, match=r"wall_turn=.* m must be None or lie in \(0, 50\)"):
+            SurgeCastNavigator(wall_margin=6.0, wall_turn=bad)
 
 
 def test_surge_cast_first_cast_upwind_is_checked():

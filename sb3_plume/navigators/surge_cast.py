@@ -57,13 +57,12 @@ class SurgeCastNavigator(Navigator):
         until its next detection
     :param first_cast_upwind: None (every leg leans ``cast_upwind``), or the angle (rad, in [0, pi/2)) from
         pure crosswind toward upwind of the first cast leg after each loss
-    :param wall_turn: False (default), or True (needs ``wall_margin``): while the robot is within ``wall_margin``
-        of a wall and heads out through it, head for the nearer direction along that wall, turned 10 degrees back
-        into the area (at most a quarter turn per step), whatever the surge or cast wants. The plain navigator
-        picks the turn from its target, which can flip between left and right from one step to the next near a
-        wall (its cast side and overshoot state follow the meandering wind); a student copying those labels by
-        least squares learns their mean, no turn, and drives out. With ``wall_turn`` the turn there is a function
-        of the position and heading alone
+    :param wall_turn: None (default), or a distance (m): while the robot casts (no odour for ``lost_time``) within
+        this distance of a wall and heads out through it, head for the nearer direction along that wall, turned
+        10 degrees back into the area (at most a quarter turn per step), whatever the cast wants. The cast's own
+        turn there can flip between left and right from one step to the next (its side and overshoot state
+        follow the meandering wind); a student copying those labels by least squares learns their mean, no turn,
+        and drives out. With ``wall_turn`` the turn there is a function of the position and heading alone
     :param zigzag: keyword arguments of the find-plume :class:`ZigzagNavigator`
     """
 
@@ -71,7 +70,7 @@ class SurgeCastNavigator(Navigator):
                  first_cast: float = 4.0, cast_growth: float = 2.0, max_casts: int = 5,
                  cast_upwind: float = math.radians(10.0), wall_margin: float | None = None,
                  overshoot_cast: float | None = None, first_cast_upwind: float | None = None,
-                 wall_turn: bool = False, zigzag: dict[str, Any] | None = None) -> None:
+                 wall_turn: float | None = None, zigzag: dict[str, Any] | None = None) -> None:
         super().__init__(x_range, y_range)
         if not (lost_time > 0 and first_cast > 0 and cast_growth >= 1 and max_casts >= 1):
             raise ValueError("lost_time and first_cast must be > 0 s, cast_growth >= 1, max_casts >= 1")
@@ -94,11 +93,9 @@ class SurgeCastNavigator(Navigator):
             raise ValueError(
                 f"first_cast_upwind={first_cast_upwind!r} rad must be None or lie in [0, {math.pi / 2:.4f})")
         self.first_cast_upwind = None if first_cast_upwind is None else float(first_cast_upwind)
-        if isinstance(wall_turn, str) or wall_turn not in (True, False):  # 1 / 0 from a tuning grid are fine
-            raise ValueError(f"wall_turn={wall_turn!r} must be True or False (or 1 / 0)")
-        if wall_turn and self.wall_margin is None:
-            raise ValueError("wall_turn needs a wall_margin (the distance from a wall at which it turns)")
-        self.wall_turn = bool(wall_turn)
+        if wall_turn is not None and (isinstance(wall_turn, bool) or not 0.0 < wall_turn < half_side):
+            raise ValueError(f"wall_turn={wall_turn!r} m must be None or lie in (0, {half_side:g})")
+        self.wall_turn = None if wall_turn is None else float(wall_turn)
         self._overshot = False
         self.zigzag = ZigzagNavigator(x_range, y_range, **(zigzag or {}))
         self.tracking = False
@@ -155,23 +152,24 @@ class SurgeCastNavigator(Navigator):
         return heading
 
     def action(self, info: dict[str, Any]) -> np.ndarray:
-        """Env action for the latest ``info``: the target heading's, or with ``wall_turn`` the turn off a wall."""
+        """Env action for the latest ``info``: the target heading's, or while casting with ``wall_turn`` the turn off
+        a wall."""
         target = self.heading(info)  # always: it advances the surge and cast state
-        if self.wall_turn:
+        if self.wall_turn is not None and self.tracking and float(info["time_since_detection"]) > self.lost_time:
             off_wall = self._heading_off_wall(info)
             if off_wall is not None:
                 return heading_to_action(off_wall, float(info["heading"]))
         return heading_to_action(target, float(info["heading"]))
 
     def _heading_off_wall(self, info: dict[str, Any]) -> float | None:
-        """When the robot is within ``wall_margin`` of a wall and heads out through it (the nearest such wall): the
+        """When the robot is within ``wall_turn`` of a wall and heads out through it (the nearest such wall): the
         nearer direction along that wall, turned WALL_TURN_INWARD into the area (rad); None otherwise."""
         (x0, x1), (y0, y1) = self.x_range, self.y_range
         x, y = float(info["position"][0]), float(info["position"][1])
         hx, hy = math.cos(float(info["heading"])), math.sin(float(info["heading"]))
         nearest = None
         for distance, nx, ny in ((x - x0, -1.0, 0.0), (x1 - x, 1.0, 0.0), (y - y0, 0.0, -1.0), (y1 - y, 0.0, 1.0)):
-            if distance < self.wall_margin and hx * nx + hy * ny > 0 and (nearest is None or distance < nearest[0]):
+            if distance < self.wall_turn and hx * nx + hy * ny > 0 and (nearest is None or distance < nearest[0]):
                 nearest = (distance, nx, ny)
         if nearest is None:
             return None

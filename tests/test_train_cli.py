@@ -211,6 +211,13 @@ def test_init_from_an_agent_of_another_observation_names_the_shapes(tmp_path: Pa
                  "--init-from", str(tmp_path / "pos_run" / "stage1" / "model.zip"), check=False)
     assert proc.returncode == 2 and "observations have shape (7,), this config's env (5,)" in proc.stderr
     assert "Traceback" not in proc.stderr
+    # Same size, another meaning: the shipped agent reads delta on a log scale (its manifest says so).
+    (tmp_path / "linear").mkdir()
+    linear = small_config("rtd3", tmp_path / "linear", env_kwargs=env_kwargs)
+    proc = train("--algo", "rtd3", "--config", str(linear), "--stage", "1", "--episodes", "2", "--eval-episodes", "0",
+                 "--output", str(tmp_path / "run3"), "--init-from", "pretrained:rtd3_plume", check=False)
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert "it was trained on the observation {'observe_position': True, 'delta_max': 400" in proc.stderr, proc.stderr
 
 
 def test_snapshots_are_kept_after_the_stage_and_load(tmp_path: Path) -> None:

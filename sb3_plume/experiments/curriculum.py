@@ -124,7 +124,8 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         state["initialized_from"] = None
         state["episodes_before"] = 0
         if settings.init_from is not None and stage == settings.stages()[0]:
-            state["initialized_from"] = init_from_weights(model, settings.init_from, settings.algo, settings.device)
+            state["initialized_from"] = init_from_weights(model, settings.init_from, settings.algo, settings.device,
+                                                          observation_env_kwargs(env_kwargs))
         elif stage > 1:
             previous = stage_dir(settings, stage - 1)
             if not (previous / "model.zip").is_file():
@@ -235,11 +236,13 @@ def add_stage_demonstrations(model: BaseAlgorithm, config: dict[str, Any], env_k
     return stats
 
 
-def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str) -> str:
+def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
+                      observation: dict[str, Any] | None = None) -> str:
     """Load the weights of ``source`` into ``model`` (fine-tuning); return where they came from.
 
     A saved model ``.zip`` brings its optimizer states as well; an export folder or ``pretrained:NAME``
-    holds the policy alone, so the optimizers start fresh. The architectures must match the config.
+    holds the policy alone, so the optimizers start fresh. The architectures must match the config, and so must
+    the observation's env keywords (``observation``) where ``source`` recorded its own.
     """
     from stable_baselines3.common.save_util import load_from_zip_file
 
@@ -260,6 +263,11 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str)
             # Name the cause: a 7-value observation is the env's observe_position (e.g. rtd3_plume).
             raise ValueError(f"its observations have shape {observed.shape}, this config's env "
                              f"{model.observation_space.shape} (observe_position adds the robot's x, y)")
+        recorded = getattr(source_policy, "observation_env_kwargs", None) if is_export \
+            else data.get("observation_env_kwargs")
+        if observation is not None and recorded is not None and dict(recorded) != dict(observation):
+            raise ValueError(f"it was trained on the observation {dict(recorded)}, this config's env gives "
+                             f"{dict(observation)} (set those env keywords in the config or with --env-kwarg)")
         if is_export:
             model.policy.load_state_dict(weights)
         else:

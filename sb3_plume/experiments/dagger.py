@@ -30,6 +30,7 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 
+from sb3_plume.experiments.evaluation import presearch_outcome
 from sb3_plume.experiments.settings import require_integer
 from sb3_plume.experiments.training import episode_seed
 
@@ -53,14 +54,6 @@ class RelabelledEpisode:
     labels: np.ndarray
     success: bool
     weights: np.ndarray | None = None
-
-
-def presearch_outcome(env: gym.Env, info: dict[str, Any]) -> bool | None:
-    """How the env's zigzag pre-search ended a trial before any detection: True at the source, False out of time;
-    None when it ended with a detection (the agent acts) or the env has no pre-search (not a plume env)."""
-    if not (info.get("presearch_seconds", 0.0) > 0 and not info.get("detected", True)):
-        return None
-    return bool(info["distance_to_source"] < env.unwrapped.task.task.success_radius)
 
 
 def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert_probability: float,
@@ -93,16 +86,17 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
                              "env with the settings the model was trained with (e.g. observe_position)")
     policy = model.policy
     policy.set_training_mode(False)
+    action_dim = int(np.prod(model.action_space.shape))
     episodes = []
     for seed in seeds:
         obs, info = env.reset(seed=int(seed))
         expert.reset(obs, info)
         states = policy.initial_state(1)
         observations, actions, labels, weights = [obs], [], [], []
-        # The agent acts from the first detection on. A pre-search that ended without one (it passed within the
-        # success radius, or ran out of time) leaves it nothing to do: the evaluation scores the trial at reset,
-        # so the rollout ends there too, with no steps to learn from (it used to go on, labelled by a teacher
-        # that had never tracked: states the agent never meets in a trial).
+        # A pre-search that ended the trial (it reached the source, or ran out of time, mostly before any
+        # detection) leaves the agent nothing to do: the evaluation scores the trial at reset, so the rollout ends
+        # there too, with no steps to learn from (it used to go on, labelled by a teacher that had never tracked:
+        # states the agent never meets in a trial).
         presearch = presearch_outcome(env, info)
         terminated = truncated = presearch is not None
         while not (terminated or truncated):
@@ -125,7 +119,6 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
             observations.append(obs)
             actions.append(executed_np[0])
             labels.append(label[0])
-        action_dim = int(np.prod(model.action_space.shape))
         episodes.append(RelabelledEpisode(np.asarray(observations, dtype=np.float32),
                                           np.asarray(actions, dtype=np.float32).reshape(-1, action_dim),
                                           np.asarray(labels, dtype=np.float32).reshape(-1, action_dim),

@@ -178,6 +178,18 @@ def trial_positions(config: EvaluationConfig, seed: int) -> tuple[tuple[float, f
     return config.start, (float(x), float(y))
 
 
+def presearch_outcome(env, info: dict[str, Any]) -> bool | None:
+    """Whether the env's zigzag pre-search already ended the trial at reset: True at the source, False out of time,
+    None when the agent has to act (also for envs that are not a plume env). The one rule for the evaluation and
+    for DAgger's rollouts."""
+    if "distance_to_source" not in info:
+        return None
+    task = env.unwrapped.task.task
+    if info["distance_to_source"] < task.success_radius:
+        return True
+    return False if info["time"] >= task.max_episode_seconds - 1e-9 else None
+
+
 def run_trial(env, policy: Policy, config: EvaluationConfig, index: int, seed: int) -> TrialRecord:
     """Run one trial of ``policy`` on ``env`` to its end."""
     start, source = trial_positions(config, seed)
@@ -188,9 +200,8 @@ def run_trial(env, policy: Policy, config: EvaluationConfig, index: int, seed: i
     task = env.task
     start_xy = task.trajectories[0][0]
     first_detection = info["time"] if info["detected"] else None
-    # A pre-search may already have ended the episode (source reached or time up while zigzagging).
-    done = info["distance_to_source"] < task.task.success_radius or info["time"] >= config.max_seconds - 1e-9
-    success = info["distance_to_source"] < task.task.success_radius
+    presearch = presearch_outcome(env, info)
+    done, success = presearch is not None, bool(presearch)
     policy.reset(obs, info)
     while not done:
         obs, _, terminated, truncated, info = env.step(policy.act(obs, info))

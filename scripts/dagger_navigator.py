@@ -6,6 +6,7 @@
         [--wind-angle-range LOW HIGH] [--max-episode-seconds S]
         [--iterations 6] [--episodes 200] [--steps 1000] [--seed 0]
         [--polish-steps N [--polish-lr 1e-4]] [--wall-weight W [--wall-distance 10]]
+        [--exit-weight W [--exit-window 30]]
         [--no-dagger] [--self-imitation-rounds R [--candidates 4] [--noise-std 0.3] [--min-gain 5]]
 
 Builds the model of ``--config`` (or loads ``--init``), then runs :func:`sb3_plume.experiments.dagger.dagger`
@@ -24,6 +25,11 @@ and a smaller final step size settles the actor closer to the labels.
 ``--wall-weight W`` weights the fit's steps taken within ``--wall-distance`` m of a wall W times (1 elsewhere): a
 student that copies its teacher's turns at the walls a little late leaves the area, which ends the episode as
 a failure, while the same error in open field costs a second.
+
+``--exit-weight W`` weights the last ``--exit-window`` steps of every rollout that left the area W times: the
+teacher's labels there say how the exit would have been avoided, and a student exits in a few per cent of its
+rollouts, so those labels weigh little in an unweighted fit. Unlike ``--wall-weight`` it weights only the
+approaches that went wrong, not every step near a wall.
 
 ``--self-imitation-rounds R`` follows DAgger with R rounds of
 :func:`sb3_plume.experiments.self_imitation.self_imitation` (``--episodes`` seeds per round, ``--steps``
@@ -47,7 +53,7 @@ import torch
 
 from sb3_plume.envs import PLUME_TRACKING_ID
 from sb3_plume.envs.task import observation_env_kwargs
-from sb3_plume.experiments.dagger import DaggerSettings, dagger, fit_actor
+from sb3_plume.experiments.dagger import DaggerSettings, RelabelledEpisode, dagger, fit_actor, weight_tail
 from sb3_plume.experiments.policies import (
     NAVIGATOR_METHODS,
     NavigatorPolicy,
@@ -71,6 +77,22 @@ def wall_step_weight(plume_config, weight: float, distance: float):
         x, y = float(info["position"][0]), float(info["position"][1])
         return weight if min(x - x0, x1 - x, y - y0, y1 - y) < distance else 1.0
     return step_weight
+
+
+def left_area(plume_config, episode: RelabelledEpisode) -> bool:
+    """Whether a rollout ended outside the area (``final_info``'s position beyond a wall)."""
+    if episode.success or episode.final_info is None:
+        return False
+    (x0, x1), (y0, y1) = plume_config.x_range, plume_config.y_range
+    x, y = float(episode.final_info["position"][0]), float(episode.final_info["position"][1])
+    return not (x0 <= x <= x1 and y0 <= y <= y1)
+
+
+def exit_reweight(plume_config, weight: float, window: int):
+    """A DAgger ``reweight``: the last ``window`` steps of a rollout that left the area weigh ``weight``."""
+    def reweight(episode: RelabelledEpisode) -> RelabelledEpisode:
+        return weight_tail(episode, weight, window) if left_area(plume_config, episode) else episode
+    return reweight
 
 
 def main() -> int:
@@ -97,6 +119,9 @@ def main() -> int:
     parser.add_argument("--wall-weight", type=float, default=1.0, metavar="W",
                         help="weight in the fit of the steps within --wall-distance of a wall (default 1: none)")
     parser.add_argument("--wall-distance", type=float, default=10.0, metavar="D", help="m (default 10)")
+    parser.add_argument("--exit-weight", type=float, default=1.0, metavar="W",
+                        help="weight of the last steps of rollouts that left the area (default 1: unweighted)")
+    parser.add_argument("--exit-window", type=int, default=30, metavar="K", help="steps (default 30)")
     parser.add_argument("--no-dagger", action="store_true", help="skip DAgger (continue an --init model)")
     parser.add_argument("--self-imitation-rounds", type=int, default=0)
     parser.add_argument("--candidates", type=int, default=4)
@@ -119,6 +144,10 @@ def main() -> int:
         parser.error(f"--wall-weight {args.wall_weight}: must be a positive weight, e.g. 4 (1 = unweighted)")
     if not (math.isfinite(args.wall_distance) and args.wall_distance > 0):
         parser.error(f"--wall-distance {args.wall_distance}: must be a positive distance in m, e.g. 10")
+    if not (math.isfinite(args.exit_weight) and args.exit_weight > 0):
+        parser.error(f"--exit-weight {args.exit_weight}: must be a positive weight, e.g. 10 (1 = unweighted)")
+    if not 1 <= args.exit_window <= 10**6:
+        parser.error(f"--exit-window {args.exit_window}: must be a number of steps in [1, 1000000], e.g. 30")
     if args.max_episode_seconds is not None and not (math.isfinite(args.max_episode_seconds)
                                                      and args.max_episode_seconds > 0):
         parser.error(f"--max-episode-seconds {args.max_episode_seconds}: must be a positive number of seconds")
@@ -175,13 +204,17 @@ def main() -> int:
 
     self_rounds, polish = [], None
     make_env = lambda: gym.make(PLUME_TRACKING_ID, **env_kwargs)  # noqa: E731
-    step_weight = None
+    step_weight = reweight = None
+    probe_env = make_env()
+    plume_config = probe_env.unwrapped.task.plume_config
+    probe_env.close()
     if args.wall_weight != 1.0:
-        probe_env = make_env()
-        step_weight = wall_step_weight(probe_env.unwrapped.task.plume_config, args.wall_weight, args.wall_distance)
-        probe_env.close()
+        step_weight = wall_step_weight(plume_config, args.wall_weight, args.wall_distance)
+    if args.exit_weight != 1.0:
+        reweight = exit_reweight(plume_config, args.exit_weight, args.exit_window)
     if not args.no_dagger:
-        dataset = dagger(model, expert, make_env, settings, args.seed, logger("round"), step_weight=step_weight)
+        dataset = dagger(model, expert, make_env, settings, args.seed, logger("round"), step_weight=step_weight,
+                         reweight=reweight)
         if args.polish_steps and dataset:
             # After the rounds, on a stream of its own: the DAgger generator (and anything after) is left untouched.
             loss = fit_actor(model, dataset, args.polish_steps, args.batch_size,
@@ -201,6 +234,7 @@ def main() -> int:
               "polish": polish,
               "wall_weight": None if step_weight is None else {"weight": args.wall_weight,
                                                                "distance_m": args.wall_distance},
+              "exit_weight": None if reweight is None else {"weight": args.exit_weight, "window": args.exit_window},
               "self_imitation": None if self_settings is None else vars(self_settings), "self_rounds": self_rounds,
               "wall_s": round(time.perf_counter() - started, 1)}
     (args.out / "dagger.json").write_text(json.dumps(record, indent=1) + "\n")

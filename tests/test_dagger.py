@@ -10,7 +10,14 @@ from cue_recall import CueRecallEnv
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 
-from sb3_plume.experiments.dagger import DaggerSettings, RelabelledEpisode, dagger, fit_actor, rollout_relabelled
+from sb3_plume.experiments.dagger import (
+    DaggerSettings,
+    RelabelledEpisode,
+    dagger,
+    fit_actor,
+    rollout_relabelled,
+    weight_tail,
+)
 from sb3_plume.recurrent_td3 import RecurrentTD3
 
 th.set_num_threads(1)
@@ -140,6 +147,36 @@ def test_rollout_step_weight_reads_the_info_the_label_came_from():
     np.testing.assert_array_equal(episode.weights, np.arange(2, 12, dtype=np.float32))
     [plain] = rollout_relabelled(cue_model(), CueExpert(), CueRecallEnv(), [2], 0.0, np.random.default_rng(0))
     assert plain.weights is None
+
+
+def test_weight_tail_weights_the_last_steps_on_top_of_step_weights_and_keeps_the_episode():
+    [episode] = rollout_relabelled(cue_model(), CueExpert(), CueRecallEnv(), [2], 0.0, np.random.default_rng(0))
+    assert episode.final_info is not None  # where and how it ended: what a reweight decides on
+    tailed = weight_tail(episode, 5.0, 3)
+    np.testing.assert_array_equal(tailed.weights, [1.0] * 7 + [5.0] * 3)
+    assert episode.weights is None and tailed.labels is episode.labels
+    stepped = RelabelledEpisode(episode.observations, episode.actions, episode.labels, episode.success,
+                                np.full(10, 2.0, np.float32))
+    np.testing.assert_array_equal(weight_tail(stepped, 5.0, 30).weights, np.full(10, 10.0))
+    with pytest.raises(ValueError, match=r"tail weight=0.0 must be a positive finite number"):
+        weight_tail(episode, 0.0, 3)
+    with pytest.raises(ValueError, match=r"tail window=0 must be an integer in \[1, 1000000\]"):
+        weight_tail(episode, 2.0, 0)
+
+
+def test_dagger_adds_the_reweighted_rollouts_and_counts_them():
+    rounds = []
+
+    def reweight(episode):  # every other rollout, by the sign of its cue
+        return weight_tail(episode, 4.0, 2) if episode.observations[0, 0] > 0 else episode
+
+    dataset = dagger(cue_model(), CueExpert(), CueRecallEnv, DaggerSettings(iterations=1, episodes=8,
+                                                                          gradient_steps=2, batch_size=4),
+                     seed=0, log=rounds.append, reweight=reweight)
+    weighted = [e for e in dataset if e.weights is not None]
+    assert weighted and all(e.observations[0, 0] > 0 for e in weighted)
+    assert all(e.weights[-1] == 4.0 and e.weights[0] == 1.0 for e in weighted)
+    assert sum(r["reweighted"] for r in rounds) == len(weighted)
 
 
 def test_dagger_teaches_the_expert_on_the_agents_own_rollouts():

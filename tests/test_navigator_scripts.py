@@ -43,6 +43,8 @@ def test_tune_navigator_keeps_the_better_setting_and_writes_every_one_tried(tmp_
     ("dagger_navigator.py", ["--max-episode-seconds", "nan"], "--max-episode-seconds nan: must be a positive"),
     ("dagger_navigator.py", ["--wall-weight", "0"], "--wall-weight 0.0: must be a positive weight"),
     ("dagger_navigator.py", ["--wall-weight", "4", "--wall-distance", "-1"], "--wall-distance -1.0: must be"),
+    ("dagger_navigator.py", ["--exit-weight", "-2"], "--exit-weight -2.0: must be a positive weight"),
+    ("dagger_navigator.py", ["--exit-weight", "5", "--exit-window", "0"], "--exit-window 0: must be a number of"),
 ])
 def test_bad_input_is_one_line_naming_the_value(tmp_path, script, args, message):
     proc = run_script(script, *args, "--out", str(tmp_path / "out.md" if script.startswith("tune") else tmp_path))
@@ -87,7 +89,7 @@ def test_dagger_max_episode_seconds_sets_the_rollouts_time_limit(tmp_path):
     assert proc.returncode == 0, proc.stderr
     record = json.loads((tmp_path / "dagger.json").read_text())
     assert record["env_kwargs"]["max_episode_seconds"] == 12.0
-    assert record["wall_weight"] is None
+    assert record["wall_weight"] is None and record["exit_weight"] is None
     assert "--max-episode-seconds 12" in record["command"]
 
 
@@ -101,6 +103,30 @@ def test_wall_step_weight_counts_the_distance_to_the_nearest_wall():
     spec.loader.exec_module(module)
     weight = module.wall_step_weight(PlumeConfig(), 4.0, 10.0)  # area x in [0, 100], y in [-50, 50] m
     assert [weight({"position": p}) for p in ((50, 0), (9, 0), (50, 41), (95, -45), (11, -39))] == [1, 4, 4, 4, 1]
+
+
+def test_exit_reweight_weights_the_approach_of_rollouts_that_left_the_area_only():
+    import importlib.util
+
+    import numpy as np
+
+    from sb3_plume.experiments.dagger import RelabelledEpisode
+    from sb3_plume.simulator import PlumeConfig
+
+    spec = importlib.util.spec_from_file_location("dagger_navigator", ROOT / "scripts" / "dagger_navigator.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    reweight = module.exit_reweight(PlumeConfig(), 10.0, 3)  # area x in [0, 100], y in [-50, 50] m
+
+    def episode(position, success=False):
+        return RelabelledEpisode(np.zeros((6, 7), np.float32), np.zeros((5, 1), np.float32),
+                                 np.zeros((5, 1), np.float32), success, None, {"position": np.array(position)})
+
+    out = reweight(episode((-0.4, 20.0)))
+    np.testing.assert_array_equal(out.weights, [1, 1, 10, 10, 10])
+    assert reweight(episode((50.0, 50.7))).weights is not None  # through the top wall
+    for kept in (episode((30.0, 2.0)), episode((0.0, -50.0)), episode((101.0, 0.0), success=True)):
+        assert reweight(kept) is kept  # a timeout inside, a corner on the wall, a success
 
 
 def test_trial_outcomes_counts_exits_by_wall_and_the_time_after_first_detection(tmp_path):

@@ -22,8 +22,9 @@ the real steps of whole zero-padded episodes, so memory starts from an empty his
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import gymnasium as gym
@@ -47,6 +48,7 @@ class RelabelledEpisode:
     :param labels: (T, action_dim) the expert's action at each step
     :param success: the episode ended at the source
     :param weights: (T,) weight of each step in the fit, or None for 1 everywhere
+    :param final_info: the env's ``info`` after the last step (where and how the episode ended), or None
     """
 
     observations: np.ndarray
@@ -54,6 +56,22 @@ class RelabelledEpisode:
     labels: np.ndarray
     success: bool
     weights: np.ndarray | None = None
+    final_info: dict[str, Any] | None = None
+
+
+def weight_tail(episode: RelabelledEpisode, weight: float, window: int) -> RelabelledEpisode:
+    """The episode with its last ``window`` steps weighted ``weight`` times (on top of any step weights).
+
+    Aimed at rollouts that ended in a failure an imitation error caused at the end (e.g. leaving the area): the
+    labels of the steps just before it say how to avoid it, and they are rare in the dataset.
+    """
+    if not (math.isfinite(weight) and weight > 0):
+        raise ValueError(f"tail weight={weight!r} must be a positive finite number (1 = unweighted)")
+    require_integer("tail window", window, 1, 10**6)
+    steps = len(episode.actions)
+    weights = np.ones(steps, np.float32) if episode.weights is None else episode.weights.copy()
+    weights[max(0, steps - window):] *= weight
+    return replace(episode, weights=weights)
 
 
 def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert_probability: float,
@@ -123,7 +141,8 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
                                           np.asarray(actions, dtype=np.float32).reshape(-1, action_dim),
                                           np.asarray(labels, dtype=np.float32).reshape(-1, action_dim),
                                           bool(info.get("is_success", False)) or bool(presearch),
-                                          np.asarray(weights, dtype=np.float32) if step_weight is not None else None))
+                                          np.asarray(weights, dtype=np.float32) if step_weight is not None else None,
+                                          dict(info)))
     return episodes
 
 
@@ -232,14 +251,17 @@ class DaggerSettings:
 
 def dagger(model, expert, make_env: Callable[[], gym.Env], settings: DaggerSettings, seed: int,
            log: Callable[[dict[str, Any]], None] | None = None,
-           step_weight: Callable[[dict[str, Any]], float] | None = None) -> list[RelabelledEpisode]:
+           step_weight: Callable[[dict[str, Any]], float] | None = None,
+           reweight: Callable[[RelabelledEpisode], RelabelledEpisode] | None = None) -> list[RelabelledEpisode]:
     """Rounds 0 … ``settings.iterations`` of rollouts and fits on the aggregated dataset; returns the dataset.
 
     Round i's rollouts are reset with ``episode_seed(seed, DAGGER_ENV_INDEX + i, k)``. ``log`` receives, per
     round: round, expert_probability, episodes, success (share of the round's rollouts at the source;
     with probability 0 it is the agent's own success rate on the rollout distribution), dataset
     episodes and the fit's final loss. ``step_weight`` weights the steps of the fit (see
-    :func:`rollout_relabelled`).
+    :func:`rollout_relabelled`); ``reweight`` maps each rollout with steps to the episode added to the dataset
+    (e.g. :func:`weight_tail` on the rollouts that ended in a failure), and the log then also counts the rollouts
+    it changed (``reweighted``).
     """
     settings.validate()
     rng = np.random.default_rng(seed)
@@ -250,14 +272,17 @@ def dagger(model, expert, make_env: Callable[[], gym.Env], settings: DaggerSetti
             probability = settings.expert_decay**i if i else 1.0
             seeds = [episode_seed(seed, DAGGER_ENV_INDEX + i, k) for k in range(settings.episodes)]
             rollouts = rollout_relabelled(model, expert, env, seeds, probability, rng, step_weight=step_weight)
-            dataset.extend(r for r in rollouts if len(r.actions))  # trials a pre-search ended have no steps
+            acted = [r for r in rollouts if len(r.actions)]  # trials a pre-search ended have no steps
+            added = acted if reweight is None else [reweight(r) for r in acted]
+            dataset.extend(added)
             # Nothing to fit while every trial so far ended in its pre-search (short time limits).
             loss = fit_actor(model, dataset, settings.gradient_steps, settings.batch_size, rng) if dataset \
                 else float("nan")
             if log is not None:
                 log({"round": i, "expert_probability": probability, "episodes": len(rollouts),
                      "success": float(np.mean([r.success for r in rollouts])), "dataset_episodes": len(dataset),
-                     "loss": loss})
+                     "loss": loss, **({} if reweight is None else
+                                      {"reweighted": sum(a is not r for a, r in zip(added, acted, strict=True))})})
     finally:
         env.close()
     return dataset

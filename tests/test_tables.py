@@ -44,3 +44,35 @@ def test_tables_with_a_row_over_seeds(tmp_path):
     data = json.loads(js.read_text())
     extra = next(r for r in data["runs"] if r.get("label") == "Two seeds")
     assert len(extra["seeds"]) == 2
+
+
+def test_keep_carries_earlier_rows_with_their_command_and_refuses_another_protocol(tmp_path):
+    """Rows of an earlier run come back with the same cells, marked, beside the rows evaluated now."""
+    first_md, first_js = tmp_path / "first.md", tmp_path / "first.json"
+    base = [sys.executable, "-m", "sb3_plume", "tables", "--zetas", "2", "--episodes", "2", "--workers", "1"]
+    done = subprocess.run([*base, "--methods", "zigzag", "--extra", "Two seeds=rtd3:pretrained:rtd3_plume,"
+                           "pretrained:rtd3_plume", "--out", str(first_md), "--json", str(first_js)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    old_rows = {line.split(" | ")[0]: line for line in first_md.read_text().splitlines() if line.startswith("| ")}
+    notes = tmp_path / "notes.md"
+    notes.write_text("The row Surge-cast is new.\n")
+    md, js = tmp_path / "t.md", tmp_path / "t.json"
+    done = subprocess.run([*base, "--methods", "surge-cast", "zigzag", "--keep", str(first_js), "--notes", str(notes),
+                           "--out", str(md), "--json", str(js)], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    text = md.read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| ")][1:]
+    assert [r.split(" | ")[0] for r in rows] == ["| Surge-cast", "| Zigzag", "| Two seeds [k]"]  # zigzag re-run
+    assert rows[2] == old_rows["| Two seeds"].replace("| Two seeds |", "| Two seeds [k] |")
+    assert "The row Surge-cast is new." in text and "--extra 'Two seeds=rtd3" in text  # the earlier command
+    kept = next(r for r in json.loads(js.read_text())["runs"] if r.get("label") == "Two seeds")
+    assert "--extra 'Two seeds=rtd3" in kept["kept_from"] and len(kept["seeds"]) == 2
+    for bad, message in (([*base[:-4], "--episodes", "3", "--workers", "1"], "has trial seed 0 and 2 trials"),
+                         ([*base[:-2], "--workers", "1"], None)):
+        if message is None:
+            first_js.write_text("{}")
+            message = "is not a tables JSON written by"
+        done = subprocess.run([*bad, "--methods", "--keep", str(first_js), "--out", str(md), "--json", str(js)],
+                              capture_output=True, text=True, timeout=300)
+        assert done.returncode != 0 and message in done.stderr and "Traceback" not in done.stderr

@@ -29,6 +29,12 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--episodes", type=int, default=100, help="trials per method and zeta (paper: 100)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the trials")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
+    parser.add_argument("--keep", metavar="JSON", action="append", default=[],
+                        help="keep the rows of an earlier tables JSON (same --seed and --episodes) that this run "
+                             "does not evaluate, marked with the command that did (their models need not exist "
+                             "here); repeatable")
+    parser.add_argument("--notes", metavar="FILE", default=None,
+                        help="Markdown paragraphs to print under the command (e.g. what each row is)")
     parser.add_argument("--out", default="results/tables.md", help="markdown output")
     parser.add_argument("--json", default="results/tables.json", help="JSON output")
     parser.set_defaults(func=run)
@@ -40,12 +46,21 @@ def run(args: argparse.Namespace) -> int:
     from sb3_plume.experiments.tables import (
         ExtraRow,
         evaluate_extra_rows,
+        keep_rows,
+        load_table_runs,
         regenerate_tables,
         runs_rows,
         tables_markdown,
         write_tables,
     )
 
+    # Read the kept rows and the notes first: a bad file fails before any trial runs.
+    try:
+        kept = [run for path in args.keep for run in load_table_runs(path)]
+        notes = Path(args.notes).read_text() if args.notes else None
+        keep_rows([], kept, tuple(args.zetas), args.episodes, args.seed)  # the protocol check, before any trial
+    except (ValueError, OSError) as exc:
+        raise SystemExit(f"sb3_plume tables: {exc}") from None
     models = {m: getattr(args, m) for m in ("rtd3", "td3", "rdpg") if getattr(args, m)}
     for method in ("rtd3", "td3", "rdpg"):  # learned methods without --PATH use their shipped agent, if any
         shipped = pretrained.default_for(method)
@@ -65,7 +80,9 @@ def run(args: argparse.Namespace) -> int:
         # Each zeta's extra rows follow that zeta's method rows.
         runs = [r for z in args.zetas for r in [*(r for r in runs if r.zeta == z),
                                                  *(r for r in extra_runs if r.zeta == z)]]
+    if kept:
+        runs = keep_rows(runs, kept, tuple(args.zetas), args.episodes, args.seed)
     command = "sb3_plume " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    write_tables(runs, Path(args.out), Path(args.json) if args.json else None, command)
-    print(tables_markdown(runs, command))
+    write_tables(runs, Path(args.out), Path(args.json) if args.json else None, command, notes)
+    print(tables_markdown(runs, command, notes))
     return 0

@@ -46,6 +46,66 @@ class TableRun:
     label: str | None = None
     seed_results: list[EvaluationResult] | None = None
     seed_names: list[str] | None = None
+    kept_from: str | None = None
+
+    @property
+    def row_name(self) -> str:
+        return self.label or METHOD_NAMES.get(self.method, self.method)
+
+
+def _summary_result(summary: dict[str, Any]) -> EvaluationResult:
+    """An EvaluationResult from a tables JSON summary (the trials are not stored there)."""
+    def pair(value):
+        return None if value is None else tuple(value)
+
+    return EvaluationResult(
+        method=summary["method"], zeta=float(summary["zeta"]), seed=int(summary["seed"]),
+        episodes=int(summary["episodes"]), successes=int(summary["successes"]),
+        success_rate=float(summary["success_rate"]), mean_search_time=summary["mean_search_time"],
+        std_search_time=summary["std_search_time"], seeds=list(summary["seeds"]), start=pair(summary["start"]),
+        source=pair(summary["source"]), mean_wind=pair(summary["mean_wind"]), max_seconds=float(summary["max_seconds"]),
+        workers=int(summary["workers"]), wall_seconds=float(summary["wall_seconds"]), trials=[])
+
+
+def load_table_runs(json_path: Path | str) -> list[TableRun]:
+    """The rows of a tables JSON (``write_tables``), each with the command that evaluated it (``kept_from``).
+
+    Raises ``ValueError`` naming the file when it is not such a JSON.
+    """
+    json_path = Path(json_path)
+    try:
+        data = json.loads(json_path.read_text())
+        runs = []
+        for entry in data["runs"]:
+            seeds = entry.get("seeds") if isinstance(entry.get("seeds"), list) and entry["seeds"] \
+                and isinstance(entry["seeds"][0], dict) else None
+            seed_results = None if seeds is None else [_summary_result(s) for s in seeds]
+            seed_names = None if seeds is None or "name" not in seeds[0] else [s["name"] for s in seeds]
+            result = _summary_result(entry) if "successes" in entry else None
+            runs.append(TableRun(entry["method"], float(entry["zeta"]), result, entry.get("skipped"),
+                                 entry.get("label"), seed_results, seed_names,
+                                 entry.get("kept_from", data["command"])))
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise ValueError(f"{str(json_path)!r} is not a tables JSON written by `sb3_plume tables --json` "
+                         f"({type(exc).__name__}: {exc})") from exc
+    return runs
+
+
+def keep_rows(new: list[TableRun], kept: list[TableRun], zetas: tuple[float, ...], episodes: int,
+              seed: int) -> list[TableRun]:
+    """``new`` followed, per zeta, by the rows of ``kept`` that ``new`` does not hold (by row name and zeta).
+
+    Kept rows must come from the same protocol (trial seed and trials per cell): ``ValueError`` otherwise.
+    """
+    names = {(r.row_name, r.zeta) for r in new}
+    carried = [r for r in kept if r.zeta in zetas and (r.row_name, r.zeta) not in names]
+    for run in carried:
+        results = [run.result] if run.result is not None else run.seed_results or []
+        for result in results:
+            if (result.seed, result.episodes) != (seed, episodes):
+                raise ValueError(f"kept row {run.row_name!r} (zeta = {run.zeta:g}) has trial seed {result.seed} and "
+                                 f"{result.episodes} trials; this table has --seed {seed} and --episodes {episodes}")
+    return [r for z in zetas for r in [*(r for r in new if r.zeta == z), *(r for r in carried if r.zeta == z)]]
 
 
 @dataclass
@@ -180,12 +240,24 @@ def _cell(result: EvaluationResult | None, skipped: str | None) -> tuple[str, st
     return (f"{result.successes}/{result.episodes}", mean, std)
 
 
-def tables_markdown(runs: list[TableRun], command: str) -> str:
-    """Markdown with one table per zeta: ours and the paper's, row by row."""
-    lines = ["# Tables I-II, regenerated", "", f"Command: `{command}`", "",
-             "Protocol: start (80, -40) m, source (20, 0) m, U0 = (1, 0) m/s, 400 s per trial. Mean and std "
-             "of the search time are over successful trials; the search time includes the zigzag pre-search.",
-             ""]
+def tables_markdown(runs: list[TableRun], command: str, notes: str | None = None) -> str:
+    """Markdown with one table per zeta: ours and the paper's, row by row.
+
+    Rows kept from an earlier run (``kept_from``) are marked and their commands listed; ``notes`` (Markdown)
+    follows the command.
+    """
+    lines = ["# Tables I-II, regenerated", "", f"Command: `{command}`", ""]
+    earlier = list(dict.fromkeys(r.kept_from for r in runs if r.kept_from is not None))
+    if earlier:
+        lines += ["Rows marked [k] were kept from an earlier run with the same trial seed and trials (`--keep`), "
+                  "evaluated by " + ("this command" if len(earlier) == 1 else "these commands") + ":", ""]
+        lines += [f"- [k{k + 1}] `{text}`" if len(earlier) > 1 else f"- `{text}`" for k, text in enumerate(earlier)]
+        lines.append("")
+    if notes:
+        lines += [notes.strip(), ""]
+    lines += ["Protocol: start (80, -40) m, source (20, 0) m, U0 = (1, 0) m/s, 400 s per trial. Mean and std "
+              "of the search time are over successful trials; the search time includes the zigzag pre-search.",
+              ""]
     for zeta in sorted({r.zeta for r in runs}):
         title = "Table I (laminar)" if zeta == 2.0 else "Table II (turbulent)" if zeta == 5.0 else "Table"
         lines += [f"## {title}, zeta = {zeta:g}", "", "| method | success | mean time (s) | std (s) | paper: success |"
@@ -197,7 +269,9 @@ def tables_markdown(runs: list[TableRun], command: str) -> str:
                 ours = _cell(run.result, run.skipped)
             paper = PAPER_TABLES.get(zeta, {}).get(run.method)
             theirs = ("—", "—", "—") if paper is None else (f"{paper[0]}/100", f"{paper[1]:.2f}", f"{paper[2]:.2f}")
-            name = run.label or METHOD_NAMES.get(run.method, run.method)
+            name = run.row_name
+            if run.kept_from is not None:
+                name += " [k]" if len(earlier) == 1 else f" [k{earlier.index(run.kept_from) + 1}]"
             lines.append(f"| {name} | " + " | ".join(ours + theirs) + " |")
             if run.seed_names is not None and run.seed_results is not None:
                 for seed_name, result in zip(run.seed_names, run.seed_results, strict=True):
@@ -206,15 +280,18 @@ def tables_markdown(runs: list[TableRun], command: str) -> str:
     return "\n".join(lines)
 
 
-def write_tables(runs: list[TableRun], markdown_path: Path, json_path: Path | None, command: str) -> None:
+def write_tables(runs: list[TableRun], markdown_path: Path, json_path: Path | None, command: str,
+                 notes: str | None = None) -> None:
     markdown_path.parent.mkdir(parents=True, exist_ok=True)
-    markdown_path.write_text(tables_markdown(runs, command))
+    markdown_path.write_text(tables_markdown(runs, command, notes))
     if json_path is not None:
         data: list[dict[str, Any]] = []
         for run in runs:
             entry: dict[str, Any] = {"method": run.method, "zeta": run.zeta, "skipped": run.skipped}
             if run.label is not None:
                 entry["label"] = run.label
+            if run.kept_from is not None:
+                entry["kept_from"] = run.kept_from
             if run.seed_results is not None:
                 entry["seeds"] = []
                 for k, result in enumerate(run.seed_results):

@@ -35,7 +35,7 @@ POMDP_PRESET = dict(
     learning_starts=1_000,
     max_grad_norm=None,
     reuse_critic_memory=True,
-    autocast_dtype="bfloat16",  # use None on a CPU without bf16 support
+    autocast_dtype="auto",      # bf16 where the CPU (AMX, AVX-512-BF16) or GPU computes it natively, else fp32
     policy_kwargs=dict(features_dim=64, rnn_hidden_size=64, net_arch=[64, 64], share_critic_rnn=True),
 )
 

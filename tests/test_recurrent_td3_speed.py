@@ -191,3 +191,31 @@ def test_trains_on_cuda(dtype):
     assert next(model.policy.parameters()).device.type == "cuda"
     action, _ = model.predict(np.zeros((1, 2), np.float32))
     assert np.isfinite(action).all()
+
+
+@pytest.mark.parametrize("native", [True, False])
+def test_auto_autocast_is_bf16_only_where_native_and_is_decided_again_after_load(tmp_path, monkeypatch, native):
+    import warnings
+
+    from sb3_plume.recurrent_td3 import recurrent_td3 as module
+
+    monkeypatch.setattr(module, "native_bfloat16", lambda device: native)
+    model = make_model(autocast_dtype="auto")
+    with model._rnn_precision():
+        assert (th.get_autocast_dtype("cpu") == th.bfloat16 and th.is_autocast_enabled("cpu")) is native
+    assert module.resolve_autocast_dtype("auto", "cpu") == ("bfloat16" if native else None)
+    model.save(tmp_path / "model.zip")
+    monkeypatch.setattr(module, "native_bfloat16", lambda device: not native)  # another machine loads it
+    loaded = RecurrentTD3.load(tmp_path / "model.zip")
+    assert loaded.autocast_dtype == "auto"
+    with loaded._rnn_precision():
+        assert th.is_autocast_enabled("cpu") is (not native)
+    # An explicit bf16 where it would be emulated says so; where it is native it stays quiet.
+    monkeypatch.setattr(module, "native_bfloat16", lambda device: native)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        make_model(autocast_dtype="bfloat16")
+    emulated = [w for w in caught if "no native bf16" in str(w.message)]
+    assert bool(emulated) is (not native)
+    with pytest.raises(ValueError, match=r"autocast_dtype='bf16' must be one of \[None, 'bfloat16', 'float16', 'auto'\]"):
+        make_model(autocast_dtype="bf16")

@@ -23,7 +23,7 @@ sb3_plume/PlumeTracking-v0:
   batch_size: 64
   sequence_length: 48
   burn_in: 16
-  autocast_dtype: bfloat16     # bf16 recurrent passes; fp32 weights, Adam states, targets and losses
+  autocast_dtype: auto         # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32
   autocast_heads: true         # the MLP heads of the update in bf16 too (14 % faster updates at 128 units)
   reuse_critic_memory: true    # the actor loss reuses Q1's memory of the critic pass (one RNN pass fewer)
   max_grad_norm: null          # the paper clips nothing

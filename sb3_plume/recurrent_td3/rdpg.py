@@ -46,7 +46,8 @@ class RDPG(RecurrentTD3):
     :param burn_in: Steps replayed before each window without loss (with ``sequence_length``)
     :param reward_scale: Rewards are multiplied by this in the critic targets
     :param gradient_steps_per_episode: If set, gradient steps per finished episode (see ``RecurrentTD3``)
-    :param autocast_dtype: ``None``, ``"bfloat16"`` or ``"float16"`` (CUDA): mixed precision for the recurrent passes
+    :param autocast_dtype: ``None``, ``"bfloat16"``, ``"float16"`` (CUDA) or ``"auto"`` (bf16 where native, see
+        ``RecurrentTD3``): mixed precision for the recurrent passes
     :param autocast_heads: With ``autocast_dtype``, the MLP heads of the update under autocast too (see
         ``RecurrentTD3``)
     :param stats_window_size: Window size for the rollout logging, in episodes

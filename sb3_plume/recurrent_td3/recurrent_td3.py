@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import math
 import numbers
 import pathlib
+import warnings
 from collections.abc import Iterable
 from typing import Any, ClassVar, TypeVar
 
@@ -29,8 +31,36 @@ from sb3_plume.recurrent_td3.type_aliases import Demonstration, EpisodicReplayBu
 
 SelfRecurrentTD3 = TypeVar("SelfRecurrentTD3", bound="RecurrentTD3")
 
-#: Accepted ``autocast_dtype`` values and their torch dtypes.
-AUTOCAST_DTYPES: dict[str | None, th.dtype | None] = {None: None, "bfloat16": th.bfloat16, "float16": th.float16}
+#: Accepted ``autocast_dtype`` values and their torch dtypes ("auto" is resolved per machine, see below).
+AUTOCAST_DTYPES: dict[str | None, th.dtype | None] = {None: None, "bfloat16": th.bfloat16, "float16": th.float16,
+                                                      "auto": None}
+
+
+@functools.cache
+def _native_bfloat16(device_type: str) -> bool:
+    if device_type == "cuda":
+        return bool(th.cuda.is_available() and th.cuda.is_bf16_supported())
+    if device_type == "cpu":
+        cpu = getattr(th, "cpu", None)
+        checks = [getattr(cpu, name, None) for name in ("_is_amx_tile_supported", "_is_avx512_bf16_supported")]
+        return any(bool(check()) for check in checks if check is not None)
+    return False
+
+
+def native_bfloat16(device: th.device | str) -> bool:
+    """Whether ``device`` computes bf16 natively: a CUDA GPU that supports it, or a CPU with AMX or AVX-512-BF16.
+
+    Elsewhere (e.g. an AVX2-only CPU) torch emulates bf16, and a bf16 LSTM update runs several times slower than
+    fp32 (8x on a 2-core AVX2 EPYC, ``docs/training.md``), where native bf16 halves it.
+    """
+    return _native_bfloat16(th.device(device).type)
+
+
+def resolve_autocast_dtype(requested: str | None, device: th.device | str) -> str | None:
+    """The autocast dtype an update uses: ``"auto"`` is ``"bfloat16"`` where :func:`native_bfloat16`, else None."""
+    if requested == "auto":
+        return "bfloat16" if native_bfloat16(device) else None
+    return requested
 
 
 class RecurrentTD3(TD3):
@@ -88,10 +118,12 @@ class RecurrentTD3(TD3):
         this ratio times the episodes finished in the rollout (fractions carried over), whatever
         ``gradient_steps`` says. With several envs and a step-based ``train_freq`` this keeps
         Algorithm 1's "one update per collected episode" (1.0) or any other stated ratio
-    :param autocast_dtype: ``None`` (fp32), ``"bfloat16"`` (CPU or CUDA) or ``"float16"`` (CUDA, with a
-        gradient scaler): mixed precision for the recurrent passes of the update, the bulk of its
-        cost. Master weights, optimizer states, the MLP heads, targets and losses stay fp32, and
-        acting stays fp32, so a model trained with it saves, loads and predicts as any other
+    :param autocast_dtype: ``None`` (fp32), ``"bfloat16"`` (CPU or CUDA), ``"float16"`` (CUDA, with a
+        gradient scaler) or ``"auto"`` (bf16 where the device computes it natively, else fp32; decided again
+        on the machine that loads the model): mixed precision for the recurrent passes of the update, the
+        bulk of its cost. Explicit ``"bfloat16"`` on a CPU without AMX or AVX-512-BF16 warns: there it is
+        emulated and slower than fp32. Master weights, optimizer states, the MLP heads, targets and losses
+        stay fp32, and acting stays fp32, so a model trained with it saves, loads and predicts as any other
     :param autocast_heads: With ``autocast_dtype``, run the MLP heads of the update (the Linear layers
         of actor and critics, their targets included) under autocast as well; their outputs come back
         fp32 before targets and losses are formed. The heads are about a third of an update's time on
@@ -259,6 +291,10 @@ class RecurrentTD3(TD3):
         if self.autocast_dtype == "float16" and th.device(self.device).type != "cuda":
             raise ValueError(f"autocast_dtype='float16' needs a CUDA device (device={self.device}); "
                              "use 'bfloat16' on CPU")
+        if self.autocast_dtype == "bfloat16" and not native_bfloat16(self.device):
+            warnings.warn(f"autocast_dtype='bfloat16' on {self.device}, which has no native bf16 (a CPU "
+                          "without AMX or AVX-512-BF16, or a GPU without bf16): torch emulates it and updates run several times slower "
+                          "than fp32; use autocast_dtype='auto' or None", UserWarning, stacklevel=2)
         super()._setup_model()
         # fp16 gradients underflow without loss scaling; bf16 has fp32's range and needs none.
         self._grad_scaler = th.amp.GradScaler("cuda") if self.autocast_dtype == "float16" else None
@@ -354,7 +390,8 @@ class RecurrentTD3(TD3):
     def _rnn_precision(self) -> contextlib.AbstractContextManager:
         """Autocast for the recurrent passes (``autocast_dtype``), or nothing; their outputs come back fp32, or stay
         in the autocast dtype for bf16 heads (``_fp32_memory``)."""
-        dtype = AUTOCAST_DTYPES[self.autocast_dtype]
+        # "auto" is resolved on the machine that runs the update, so a loaded model decides afresh.
+        dtype = AUTOCAST_DTYPES[resolve_autocast_dtype(self.autocast_dtype, self.device)]
         if dtype is None:
             return contextlib.nullcontext()
         return th.autocast(device_type=th.device(self.device).type, dtype=dtype)

@@ -20,7 +20,7 @@ sb3_plume/PlumeTracking-v0:
   sequence_length: 48          # 48-step training windows ...
   burn_in: 16                  # ... after 16 memory warm-up steps
   batch_size: 64               # windows per update
-  autocast_dtype: bfloat16     # bf16 recurrent passes, fp32 heads, targets and master weights
+  autocast_dtype: auto         # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32; fp32 heads
   max_grad_norm: null          # no clipping
   learning_rate: !!float 1e-3
   buffer_size: 1000000

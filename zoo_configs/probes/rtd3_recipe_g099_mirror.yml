@@ -24,7 +24,7 @@ sb3_plume/PlumeTracking-v0:
   replay_buffer_kwargs:        # PROBE: mirror augmentation (obs: vx, vy, ux, uy, delta; action: turn)
     mirror_observation: [1, -1, 1, -1, 1]
     mirror_action: [-1]
-  autocast_dtype: bfloat16     # bf16 recurrent passes, fp32 heads, targets and master weights
+  autocast_dtype: auto         # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32; fp32 heads
   max_grad_norm: null          # no clipping
   learning_rate: !!float 1e-3
   buffer_size: 1000000

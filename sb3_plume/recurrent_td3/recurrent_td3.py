@@ -292,9 +292,9 @@ class RecurrentTD3(TD3):
             raise ValueError(f"autocast_dtype='float16' needs a CUDA device (device={self.device}); "
                              "use 'bfloat16' on CPU")
         if self.autocast_dtype == "bfloat16" and not native_bfloat16(self.device):
-            warnings.warn(f"autocast_dtype='bfloat16' on {self.device}, which has no native bf16 (a CPU "
-                          "without AMX or AVX-512-BF16, or a GPU without bf16): torch emulates it and updates run several times slower "
-                          "than fp32; use autocast_dtype='auto' or None", UserWarning, stacklevel=2)
+            warnings.warn(f"autocast_dtype='bfloat16' on {self.device}, which has no native bf16 (a CPU without "
+                          "AMX or AVX-512-BF16, or a GPU without bf16): torch emulates it and updates run several "
+                          "times slower than fp32; use autocast_dtype='auto' or None", UserWarning, stacklevel=2)
         super()._setup_model()
         # fp16 gradients underflow without loss scaling; bf16 has fp32's range and needs none.
         self._grad_scaler = th.amp.GradScaler("cuda") if self.autocast_dtype == "float16" else None

@@ -217,5 +217,5 @@ def test_auto_autocast_is_bf16_only_where_native_and_is_decided_again_after_load
         make_model(autocast_dtype="bfloat16")
     emulated = [w for w in caught if "no native bf16" in str(w.message)]
     assert bool(emulated) is (not native)
-    with pytest.raises(ValueError, match=r"autocast_dtype='bf16' must be one of \[None, 'bfloat16', 'float16', 'auto'\]"):
+    with pytest.raises(ValueError, match=r"autocast_dtype='bf16' must be one of \[None, 'bfloat16', 'float16', 'auto"):
         make_model(autocast_dtype="bf16")

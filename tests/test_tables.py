@@ -63,8 +63,10 @@ def test_keep_carries_earlier_rows_with_their_command_and_refuses_another_protoc
     assert done.returncode == 0, done.stderr
     text = md.read_text()
     rows = [line for line in text.splitlines() if line.startswith("| ")][1:]
-    assert [r.split(" | ")[0] for r in rows] == ["| Surge-cast", "| Zigzag", "| Two seeds [k]"]  # zigzag re-run
-    assert rows[2] == old_rows["| Two seeds"].replace("| Two seeds |", "| Two seeds [k] |")
+    # Zigzag re-evaluated in its old place, the kept row after it, the new row last.
+    assert [r.split(" | ")[0] for r in rows] == ["| Zigzag", "| Two seeds [k]", "| Surge-cast"]
+    assert rows[0] == old_rows["| Zigzag"] and rows[1] == old_rows["| Two seeds"].replace("| Two seeds |",
+                                                                                          "| Two seeds [k] |")
     assert "The row Surge-cast is new." in text and "--extra 'Two seeds=rtd3" in text  # the earlier command
     kept = next(r for r in json.loads(js.read_text())["runs"] if r.get("label") == "Two seeds")
     assert "--extra 'Two seeds=rtd3" in kept["kept_from"] and len(kept["seeds"]) == 2

@@ -93,19 +93,28 @@ def load_table_runs(json_path: Path | str) -> list[TableRun]:
 
 def keep_rows(new: list[TableRun], kept: list[TableRun], zetas: tuple[float, ...], episodes: int,
               seed: int) -> list[TableRun]:
-    """``new`` followed, per zeta, by the rows of ``kept`` that ``new`` does not hold (by row name and zeta).
+    """Per zeta, the rows of ``kept`` in their order, each replaced by the row of ``new`` with the same name
+    (re-evaluated in place), then the rows of ``new`` that ``kept`` does not hold.
 
     Kept rows must come from the same protocol (trial seed and trials per cell): ``ValueError`` otherwise.
     """
-    names = {(r.row_name, r.zeta) for r in new}
-    carried = [r for r in kept if r.zeta in zetas and (r.row_name, r.zeta) not in names]
-    for run in carried:
-        results = [run.result] if run.result is not None else run.seed_results or []
-        for result in results:
+    fresh = {(r.row_name, r.zeta): r for r in new}
+    for run in kept:
+        if run.zeta not in zetas or (run.row_name, run.zeta) in fresh:
+            continue
+        for result in [run.result] if run.result is not None else run.seed_results or []:
             if (result.seed, result.episodes) != (seed, episodes):
                 raise ValueError(f"kept row {run.row_name!r} (zeta = {run.zeta:g}) has trial seed {result.seed} and "
                                  f"{result.episodes} trials; this table has --seed {seed} and --episodes {episodes}")
-    return [r for z in zetas for r in [*(r for r in new if r.zeta == z), *(r for r in carried if r.zeta == z)]]
+    rows = []
+    for zeta in zetas:
+        names = set()
+        for run in (r for r in kept if r.zeta == zeta):
+            if run.row_name not in names:  # the first of duplicate names (two kept files) wins
+                names.add(run.row_name)
+                rows.append(fresh.get((run.row_name, zeta), run))
+        rows += [r for r in new if r.zeta == zeta and r.row_name not in names]
+    return rows
 
 
 @dataclass

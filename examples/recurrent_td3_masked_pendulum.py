@@ -23,7 +23,7 @@ from sb3_plume import RecurrentTD3
 
 #: A starting point for RecurrentTD3 on a new POMDP (the levers of docs/training.md): one gradient step
 #: per env step, 32-step training windows after an 8-step memory burn-in, no gradient clipping, bf16
-#: recurrent passes, one LSTM shared by the twin critics.
+#: recurrent passes where the machine computes bf16 natively, one LSTM shared by the twin critics.
 POMDP_PRESET = dict(
     learning_rate=1e-3,
     gamma=0.98,

@@ -179,6 +179,35 @@ def test_dagger_adds_the_reweighted_rollouts_and_counts_them():
     assert sum(r["reweighted"] for r in rounds) == len(weighted)
 
 
+class DivergingCueRecallEnv(CueRecallEnv):
+    """CueRecall whose plume 'diverges' at the reset of seed 3 and in the fifth step of seed 4."""
+
+    def reset(self, *, seed=None, options=None):
+        from sb3_plume.simulator import PlumeInstabilityError
+
+        if seed == 3:
+            raise PlumeInstabilityError("wind speed inf m/s in environment 0 (zeta=7.0)")
+        self._diverge = seed == 4
+        return super().reset(seed=seed, options=options)
+
+    def step(self, action):
+        from sb3_plume.simulator import PlumeInstabilityError
+
+        if self._diverge and self._t == 4:
+            raise PlumeInstabilityError("wind speed 52 m/s in environment 0 (zeta=7.0)")
+        return super().step(action)
+
+
+def test_rollouts_whose_plume_diverged_are_dropped_and_counted():
+    episodes = rollout_relabelled(cue_model(), CueExpert(), DivergingCueRecallEnv(), [1, 3, 4, 5], 0.5,
+                                  np.random.default_rng(0))
+    assert len(episodes) == 2 and all(len(e.actions) == 10 for e in episodes)
+    rounds = []
+    dagger(cue_model(), CueExpert(), DivergingCueRecallEnv, DaggerSettings(iterations=0, episodes=8, gradient_steps=1,
+                                                                          batch_size=2), seed=0, log=rounds.append)
+    assert rounds[0]["episodes"] + rounds[0]["diverged"] == 8
+
+
 def test_dagger_teaches_the_expert_on_the_agents_own_rollouts():
     model, rounds = cue_model(seed=1), []
     dataset = dagger(model, CueExpert(), CueRecallEnv, DaggerSettings(iterations=2, episodes=16, gradient_steps=150,

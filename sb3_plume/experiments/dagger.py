@@ -34,6 +34,7 @@ import torch as th
 from sb3_plume.experiments.evaluation import presearch_outcome
 from sb3_plume.experiments.settings import require_integer
 from sb3_plume.experiments.training import episode_seed
+from sb3_plume.simulator import PlumeInstabilityError
 
 #: Env index of the DAgger rollouts' reset seeds (training envs use 0 … n_envs - 1, demonstrations 1000).
 DAGGER_ENV_INDEX = 2000
@@ -91,7 +92,8 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
         step's weight in :func:`fit_actor`, e.g. more weight near the walls, where an imitation error ends the
         episode
     :return: one episode per seed; one whose pre-search ended the trial (see :func:`presearch_outcome`) has no
-        steps, and ``success`` says whether the pre-search reached the source, as the evaluation scores it
+        steps, and ``success`` says whether the pre-search reached the source, as the evaluation scores it. A
+        seed whose plume diverged (``PlumeInstabilityError``, possible near zeta 7) is left out
     """
     if not (0.0 <= expert_probability <= 1.0):
         raise ValueError(f"expert_probability={expert_probability!r} must be in [0, 1]")
@@ -107,43 +109,55 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
     action_dim = int(np.prod(model.action_space.shape))
     episodes = []
     for seed in seeds:
-        obs, info = env.reset(seed=int(seed))
-        expert.reset(obs, info)
-        states = policy.initial_state(1)
-        observations, actions, labels, weights = [obs], [], [], []
-        # A pre-search that ended the trial (it reached the source, or ran out of time, mostly before any
-        # detection) leaves the agent nothing to do: the evaluation scores the trial at reset, so the rollout ends
-        # there too, with no steps to learn from (it used to go on, labelled by a teacher that had never tracked:
-        # states the agent never meets in a trial).
-        presearch = presearch_outcome(env, info)
-        terminated = truncated = presearch is not None
-        while not (terminated or truncated):
-            label = policy.scale_action(np.asarray(expert.act(obs, info), dtype=np.float32).reshape(1, -1))
-            if step_weight is not None:
-                weights.append(float(step_weight(info)))
-            obs_tensor = policy.flatten_obs(th.as_tensor(np.asarray(obs)[None], device=policy.device))
-            with th.no_grad():
-                if rng.random() < expert_probability:
-                    executed = th.as_tensor(label, dtype=th.float32, device=policy.device)
-                else:
-                    executed = policy.act(obs_tensor, states)
-                    if action_noise_std > 0:
-                        noise = rng.normal(0.0, action_noise_std, size=tuple(executed.shape))
-                        executed = (executed + th.as_tensor(noise, dtype=executed.dtype, device=policy.device)
-                                    ).clamp(-1.0, 1.0)
-                states = policy.advance(obs_tensor, executed, states)
-            executed_np = executed.cpu().numpy().reshape(1, -1)
-            obs, _, terminated, truncated, info = env.step(policy.unscale_action(executed_np)[0])
-            observations.append(obs)
-            actions.append(executed_np[0])
-            labels.append(label[0])
-        episodes.append(RelabelledEpisode(np.asarray(observations, dtype=np.float32),
-                                          np.asarray(actions, dtype=np.float32).reshape(-1, action_dim),
-                                          np.asarray(labels, dtype=np.float32).reshape(-1, action_dim),
-                                          bool(info.get("is_success", False)) or bool(presearch),
-                                          np.asarray(weights, dtype=np.float32) if step_weight is not None else None,
-                                          dict(info)))
+        try:
+            episodes.append(_relabelled_episode(env, policy, expert, int(seed), expert_probability, rng,
+                                                action_noise_std, step_weight, action_dim))
+        except PlumeInstabilityError:
+            # At zeta near 7 the wind scheme can diverge in a gust (docs/simulator.md): that rollout's states are
+            # not physical, so it is dropped and the next seed runs (its reset starts the plume afresh).
+            continue
     return episodes
+
+
+def _relabelled_episode(env, policy, expert, seed: int, expert_probability: float, rng: np.random.Generator,
+                        action_noise_std: float, step_weight, action_dim: int) -> RelabelledEpisode:
+    """One episode of :func:`rollout_relabelled` (raises ``PlumeInstabilityError`` if the plume diverges)."""
+    obs, info = env.reset(seed=seed)
+    expert.reset(obs, info)
+    states = policy.initial_state(1)
+    observations, actions, labels, weights = [obs], [], [], []
+    # A pre-search that ended the trial (it reached the source, or ran out of time, mostly before any
+    # detection) leaves the agent nothing to do: the evaluation scores the trial at reset, so the rollout ends
+    # there too, with no steps to learn from (it used to go on, labelled by a teacher that had never tracked:
+    # states the agent never meets in a trial).
+    presearch = presearch_outcome(env, info)
+    terminated = truncated = presearch is not None
+    while not (terminated or truncated):
+        label = policy.scale_action(np.asarray(expert.act(obs, info), dtype=np.float32).reshape(1, -1))
+        if step_weight is not None:
+            weights.append(float(step_weight(info)))
+        obs_tensor = policy.flatten_obs(th.as_tensor(np.asarray(obs)[None], device=policy.device))
+        with th.no_grad():
+            if rng.random() < expert_probability:
+                executed = th.as_tensor(label, dtype=th.float32, device=policy.device)
+            else:
+                executed = policy.act(obs_tensor, states)
+                if action_noise_std > 0:
+                    noise = rng.normal(0.0, action_noise_std, size=tuple(executed.shape))
+                    executed = (executed + th.as_tensor(noise, dtype=executed.dtype, device=policy.device)
+                                ).clamp(-1.0, 1.0)
+            states = policy.advance(obs_tensor, executed, states)
+        executed_np = executed.cpu().numpy().reshape(1, -1)
+        obs, _, terminated, truncated, info = env.step(policy.unscale_action(executed_np)[0])
+        observations.append(obs)
+        actions.append(executed_np[0])
+        labels.append(label[0])
+    return RelabelledEpisode(np.asarray(observations, dtype=np.float32),
+                             np.asarray(actions, dtype=np.float32).reshape(-1, action_dim),
+                             np.asarray(labels, dtype=np.float32).reshape(-1, action_dim),
+                             bool(info.get("is_success", False)) or bool(presearch),
+                             np.asarray(weights, dtype=np.float32) if step_weight is not None else None,
+                             dict(info))
 
 
 def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int, batch_size: int = 32,
@@ -258,7 +272,8 @@ def dagger(model, expert, make_env: Callable[[], gym.Env], settings: DaggerSetti
     Round i's rollouts are reset with ``episode_seed(seed, DAGGER_ENV_INDEX + i, k)``. ``log`` receives, per
     round: round, expert_probability, episodes, success (share of the round's rollouts at the source;
     with probability 0 it is the agent's own success rate on the rollout distribution), dataset
-    episodes and the fit's final loss. ``step_weight`` weights the steps of the fit (see
+    episodes and the fit's final loss (``diverged``: rollouts dropped because the plume diverged).
+    ``step_weight`` weights the steps of the fit (see
     :func:`rollout_relabelled`); ``reweight`` maps each rollout with steps to the episode added to the dataset
     (e.g. :func:`weight_tail` on the rollouts that ended in a failure), and the log then also counts the rollouts
     it changed (``reweighted``).
@@ -280,6 +295,7 @@ def dagger(model, expert, make_env: Callable[[], gym.Env], settings: DaggerSetti
                 else float("nan")
             if log is not None:
                 log({"round": i, "expert_probability": probability, "episodes": len(rollouts),
+                     "diverged": settings.episodes - len(rollouts),
                      "success": float(np.mean([r.success for r in rollouts])), "dataset_episodes": len(dataset),
                      "loss": loss, **({} if reweight is None else
                                       {"reweighted": sum(a is not r for a, r in zip(added, acted, strict=True))})})

@@ -83,9 +83,7 @@ def left_area(plume_config, episode: RelabelledEpisode) -> bool:
     """Whether a rollout ended outside the area (``final_info``'s position beyond a wall)."""
     if episode.success or episode.final_info is None:
         return False
-    (x0, x1), (y0, y1) = plume_config.x_range, plume_config.y_range
-    x, y = float(episode.final_info["position"][0]), float(episode.final_info["position"][1])
-    return not (x0 <= x <= x1 and y0 <= y <= y1)
+    return not plume_config.contains(episode.final_info["position"])
 
 
 def exit_reweight(plume_config, weight: float, window: int):

@@ -177,11 +177,17 @@ class PlumeConfig:
                 f"release_rate*filament_dt={per_step!r} must be a whole number of filaments in [1, 1000]"
             )
 
+    def contains(self, point: tuple[float, float]) -> bool:
+        """Whether ``point`` (m) lies inside the search area, walls included (False for NaN)."""
+        x, y = float(point[0]), float(point[1])
+        (x0, x1), (y0, y1) = self.x_range, self.y_range
+        return x0 <= x <= x1 and y0 <= y <= y1
+
     def check_inside(self, name: str, point: tuple[float, float]) -> None:
         """Raise ``ValueError`` unless ``point`` (m) lies inside the search area."""
         x, y = float(point[0]), float(point[1])
         (x0, x1), (y0, y1) = self.x_range, self.y_range
-        if not (math.isfinite(x) and math.isfinite(y) and x0 <= x <= x1 and y0 <= y <= y1):
+        if not self.contains((x, y)):
             raise ValueError(
                 f"{name}={(x, y)!r} is outside the search area x in [{x0}, {x1}], y in [{y0}, {y1}] (m)"
             )

@@ -45,6 +45,7 @@ def run(args: argparse.Namespace) -> int:
     from sb3_plume.experiments.policies import MODEL_METHODS, PolicySpec
     from sb3_plume.experiments.tables import (
         ExtraRow,
+        check_kept_protocol,
         evaluate_extra_rows,
         keep_rows,
         load_table_runs,
@@ -58,7 +59,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         kept = [run for path in args.keep for run in load_table_runs(path)]
         notes = Path(args.notes).read_text() if args.notes else None
-        keep_rows([], kept, tuple(args.zetas), args.episodes, args.seed)  # the protocol check, before any trial
+        check_kept_protocol(kept, tuple(args.zetas), args.episodes, args.seed)
     except (ValueError, OSError) as exc:
         raise SystemExit(f"sb3_plume tables: {exc}") from None
     models = {m: getattr(args, m) for m in ("rtd3", "td3", "rdpg") if getattr(args, m)}

@@ -91,21 +91,26 @@ def load_table_runs(json_path: Path | str) -> list[TableRun]:
     return runs
 
 
-def keep_rows(new: list[TableRun], kept: list[TableRun], zetas: tuple[float, ...], episodes: int,
-              seed: int) -> list[TableRun]:
-    """Per zeta, the rows of ``kept`` in their order, each replaced by the row of ``new`` with the same name
-    (re-evaluated in place), then the rows of ``new`` that ``kept`` does not hold.
-
-    Kept rows must come from the same protocol (trial seed and trials per cell): ``ValueError`` otherwise.
-    """
-    fresh = {(r.row_name, r.zeta): r for r in new}
+def check_kept_protocol(kept: list[TableRun], zetas: tuple[float, ...], episodes: int, seed: int) -> None:
+    """``ValueError`` unless every row of ``kept`` at one of ``zetas`` has this trial seed and trials per cell."""
     for run in kept:
-        if run.zeta not in zetas or (run.row_name, run.zeta) in fresh:
+        if run.zeta not in zetas:
             continue
         for result in [run.result] if run.result is not None else run.seed_results or []:
             if (result.seed, result.episodes) != (seed, episodes):
                 raise ValueError(f"kept row {run.row_name!r} (zeta = {run.zeta:g}) has trial seed {result.seed} and "
                                  f"{result.episodes} trials; this table has --seed {seed} and --episodes {episodes}")
+
+
+def keep_rows(new: list[TableRun], kept: list[TableRun], zetas: tuple[float, ...], episodes: int,
+              seed: int) -> list[TableRun]:
+    """Per zeta, the rows of ``kept`` in their order, each replaced by the row of ``new`` with the same name
+    (re-evaluated in place), then the rows of ``new`` that ``kept`` does not hold.
+
+    Kept rows must come from the same protocol (:func:`check_kept_protocol`).
+    """
+    fresh = {(r.row_name, r.zeta): r for r in new}
+    check_kept_protocol([r for r in kept if (r.row_name, r.zeta) not in fresh], zetas, episodes, seed)
     rows = []
     for zeta in zetas:
         names = set()

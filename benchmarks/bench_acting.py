@@ -20,7 +20,7 @@ from stable_baselines3.common.noise import NormalActionNoise, VectorizedActionNo
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # run as a plain script
 
-from benchmarks.report import write_section  # noqa: E402
+from benchmarks.report import load_line, write_section  # noqa: E402
 from sb3_plume.envs.vec_env import PlumeTrackingVecEnv  # noqa: E402
 from sb3_plume.recurrent_td3 import RecurrentTD3  # noqa: E402
 from sb3_plume.recurrent_td3.recurrent_policy import RecurrentTD3Policy  # noqa: E402
@@ -67,8 +67,7 @@ def main() -> None:
         f"one torch thread): the actor's pass, Gaussian noise and the memory update. {args.rounds} rounds of "
         f"{args.calls} calls per row, the rows taking turns. Milliseconds per call.", "",
         "| set_training_mode | min ms | median ms |", "|---|---|---|", *lines, "",
-        f"1-minute load average before / after: {load_before:.2f} / {os.getloadavg()[0]:.2f} on {os.cpu_count()} "
-        "cores.",
+        load_line(load_before, os.getloadavg()[0]) + ".",
     ])
     print(body)
     if not args.no_write:

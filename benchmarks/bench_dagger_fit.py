@@ -21,7 +21,7 @@ import torch as th
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # run as a plain script
 
-from benchmarks.report import write_section  # noqa: E402
+from benchmarks.report import load_line, write_section  # noqa: E402
 from sb3_plume.experiments.dagger import RelabelledEpisode, fit_actor  # noqa: E402
 from sb3_plume.experiments.settings import load_hyperparams  # noqa: E402
 from sb3_plume.experiments.training import build_model, make_training_env, split_hyperparams  # noqa: E402
@@ -65,8 +65,7 @@ def main() -> None:
         f"This CPU computes bf16 natively: {native_bfloat16('cpu')} (torch capability "
         f"{th.backends.cpu.get_cpu_capability()}), so `autocast_dtype=\"auto\"` runs "
         f"{resolve_autocast_dtype('auto', 'cpu') or 'fp32'} here.",
-        f"1-minute load average before / after: {load_before:.2f} / {os.getloadavg()[0]:.2f} on {os.cpu_count()} "
-        "cores.",
+        load_line(load_before, os.getloadavg()[0]) + ".",
     ])
     print(body)
     if not args.no_write:

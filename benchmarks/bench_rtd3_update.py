@@ -27,7 +27,7 @@ from stable_baselines3.common.logger import configure
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # run as a plain script
 
-from benchmarks.report import write_section  # noqa: E402
+from benchmarks.report import load_line, write_section  # noqa: E402
 from sb3_plume.recurrent_td3 import RDPG, RecurrentTD3  # noqa: E402
 
 N_EPISODES, T, TARGET_MS, FAST_TARGET_MS = 32, 200, 150.0, 80.0
@@ -159,9 +159,8 @@ def main() -> None:
             f"best median: {best_64:.0f} ms — target ≤ {FAST_TARGET_MS:.0f} ms "
             f"{'met' if best_64 <= FAST_TARGET_MS else 'NOT met'}.",
             "",
-            f"1-minute load average before / after: {load_before:.2f} / {load_after:.2f} on "
-            f"{os.cpu_count()} cores (values above 1 mean other processes shared the CPU and the "
-            "times are inflated; compare rows of one run with each other).",
+            load_line(load_before, load_after) + " (values above 1 mean other processes shared the CPU and "
+            "the times are inflated; compare rows of one run with each other).",
         ]
     )
     if not args.no_write:

@@ -16,6 +16,13 @@ RESULTS = Path(__file__).resolve().parent.parent / "results" / "benchmarks.md"
 HEADER = "# Benchmarks\n\nEach section is written by the benchmark script it names; rerun the command to refresh it.\n"
 
 
+def load_line(before: float, after: float) -> str:
+    """``1-minute load average before / after: B / A on N cores`` (no final stop: callers add their note)."""
+    import os
+
+    return f"1-minute load average before / after: {before:.2f} / {after:.2f} on {os.cpu_count()} cores"
+
+
 def machine_line() -> str:
     import numpy as np
 

@@ -51,7 +51,8 @@ def native_bfloat16(device: th.device | str) -> bool:
     """Whether ``device`` computes bf16 natively: a CUDA GPU that supports it, or a CPU with AMX or AVX-512-BF16.
 
     Elsewhere (e.g. an AVX2-only CPU) torch emulates bf16, and a bf16 LSTM update runs several times slower than
-    fp32 (8x on a 2-core AVX2 EPYC, ``docs/training.md``), where native bf16 halves it.
+    fp32 (6.75x for a DAgger fitting step on a 2-core AVX2 EPYC, ``results/benchmarks.md``), where native bf16
+    halves it.
     """
     return _native_bfloat16(th.device(device).type)
 

@@ -71,11 +71,13 @@ def main() -> int:
             entry = {"condition": condition, "method": method, "model": spec.model_path, **settings,
                      "episodes": result.episodes, "successes": result.successes,
                      "success_rate": result.success_rate, "mean_search_time": result.mean_search_time,
-                     "std_search_time": result.std_search_time}
+                     "std_search_time": result.std_search_time, "diverged": result.diverged}
             data.append(entry)
             mean = "—" if result.mean_search_time is None else \
                 f"{result.mean_search_time:.0f} ± {result.std_search_time:.0f}"
-            rows.append(f"| {condition} | {method} | {result.successes}/{result.episodes} | {mean} |")
+            # A trial whose simulated plume diverged is a failure the method did not cause: say so in the cell.
+            diverged = f" ({result.diverged} diverged)" if result.diverged else ""
+            rows.append(f"| {condition} | {method} | {result.successes}/{result.episodes}{diverged} | {mean} |")
             print(rows[-1], flush=True)
     command = "python scripts/beyond_paper.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     agents = ", ".join(f"{m}: `{s.model_path}`" for m, s in specs.items() if s.model_path)

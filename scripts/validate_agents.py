@@ -55,10 +55,11 @@ def main() -> int:
                                       mean_wind=wind, workers=args.workers, progress=False, keep_trajectories=False)
             result = evaluate(spec, config, method=args.method)
             cells[cell_name(zeta, angle)] = {"successes": result.successes, "episodes": result.episodes,
-                           "mean_search_time": result.mean_search_time}
+                           "mean_search_time": result.mean_search_time, "diverged": result.diverged}
         data.append({"model": model, "cells": cells})
         shown = " | ".join(f"{c['successes']}/{c['episodes']}, "
                            f"{'—' if c['mean_search_time'] is None else format(c['mean_search_time'], '.0f')} s"
+                           + (f" ({c['diverged']} diverged)" if c["diverged"] else "")
                            for c in cells.values())
         rows.append(f"| `{model}` | {shown} |")
         print(rows[-1], flush=True)

@@ -125,3 +125,56 @@ def test_json_schema(tmp_path):
 def test_bad_settings_are_rejected(bad):
     with pytest.raises(ValueError):
         EvaluationConfig(**bad).validate()
+
+
+def test_a_trial_whose_plume_diverges_is_a_recorded_failure_not_a_crash(monkeypatch):
+    """A NaN put in the wind field trips the simulator's real stability check: in trial 1 during the search,
+    in trial 2 during the reset's warm-up. Both end as "diverged" failures; the other trials are untouched."""
+    from sb3_plume.experiments import evaluation
+
+    seeds = trial_seeds(QUICK["seed"], QUICK["episodes"])
+    real_make_env = evaluation.make_env
+
+    def make_env(config, policy):
+        env = real_make_env(config, policy)
+        sim, reset, step, trial = env.task.sim, env.reset, env.step, {}
+
+        def corrupt_and_advance():
+            sim.u[0, 10, 10] = np.nan
+            sim.advance(1.0, [0])
+
+        def env_reset(seed=None, options=None):
+            trial.update(seed=seed, steps=0)
+            return reset(seed=seed, options=options)
+
+        def sim_reset(rngs, env_ids=None):
+            type(sim).reset(sim, rngs, env_ids)
+            if trial["seed"] == seeds[2]:
+                corrupt_and_advance()
+
+        def env_step(action):
+            trial["steps"] += 1
+            if trial["seed"] == seeds[1] and trial["steps"] == 5:
+                sim.u[0, 10, 10] = np.nan
+            return step(action)
+
+        env.reset, env.step, sim.reset = env_reset, env_step, sim_reset
+        return env
+
+    config = EvaluationConfig(workers=1, **QUICK)
+    clean = evaluate(PolicySpec("moth"), config)
+    monkeypatch.setattr(evaluation, "make_env", make_env)
+    result = evaluate(PolicySpec("moth"), config)
+    assert [t.outcome for t in result.trials][1:3] == ["diverged", "diverged"]
+    assert result.diverged == 2 and "2 diverged" in result.summary()
+    during, at_reset = result.trials[1], result.trials[2]
+    assert not during.success and during.search_time is None and during.end_time == pytest.approx(4.0)
+    assert at_reset.end_time == 0.0 and at_reset.trajectory == [pytest.approx((80.0, -40.0))]
+    assert at_reset.start == pytest.approx((80.0, -40.0))
+    for index in (0, 3):
+        assert numbers_of(result.trials[index]) == numbers_of(clean.trials[index])
+    assert result.successes == sum(clean.trials[i].success for i in (0, 3))
+
+
+def numbers_of(trial):
+    return trial.outcome, trial.end_time, trial.trajectory

@@ -237,14 +237,15 @@ class PlumeTask:
         if heading is not None and not math.isfinite(float(heading)):
             raise ValueError(f"heading={heading!r} must be a finite angle in rad")
         self.heading[i] = float(heading) if heading is not None else rng.uniform(-math.pi, math.pi)
-        self.sim.reset([rng], [i])
+        # The robot's start before the plume's warm-up: if the plume diverges there, the trial still has a start.
         self.x[i], self.y[i] = sx, sy
         self.time[i] = 0.0
+        self.trajectories[i] = [(sx, sy)]
+        self.presearch_seconds[i] = 0.0
+        self.sim.reset([rng], [i])
         self.last_detection[i] = np.nan
         self.reading[i] = 0.0
-        self.trajectories[i] = [(sx, sy)]
         self._sense(np.array([i]))
-        self.presearch_seconds[i] = 0.0
         if task.zigzag_presearch:
             self._presearch(i)
 

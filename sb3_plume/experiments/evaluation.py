@@ -8,6 +8,10 @@ processes share the trials.
 Search time is the env's ``info["time"]`` when the source is found: it counts from the robot's start and
 includes the zigzag pre-search, as the paper's protocol does. Mean and std are over successful trials
 only (std with ``ddof=0``).
+
+A trial whose plume diverges (``PlumeInstabilityError``: the explicit wind scheme's rare failure near
+zeta = 7, see docs/simulator.md) ends as outcome ``"diverged"`` and counts as a failure; the result says how
+many there were. One such trial no longer ends a whole evaluation.
 """
 
 from __future__ import annotations
@@ -91,7 +95,8 @@ class TrialRecord:
     :param index: trial number in the run
     :param seed: the env seed of this trial
     :param success: the source was found within the time limit
-    :param outcome: ``"found"``, ``"timeout"`` or ``"left_area"``
+    :param outcome: ``"found"``, ``"timeout"``, ``"left_area"`` or ``"diverged"`` (the simulated plume
+        diverged; a failure that is the simulator's, not the method's)
     :param search_time: ``info["time"]`` at success (s), pre-search included; None on failure
     :param end_time: time at the end of the trial (s)
     :param presearch_seconds: time spent in the env's zigzag pre-search (s); 0 for navigators
@@ -134,6 +139,8 @@ class EvaluationResult:
     workers: int
     wall_seconds: float
     trials: list[TrialRecord]
+    #: trials whose plume diverged (outcome ``"diverged"``, counted as failures)
+    diverged: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -143,7 +150,8 @@ class EvaluationResult:
         times = "n/a"
         if self.mean_search_time is not None:
             times = f"{self.mean_search_time:.1f} +- {self.std_search_time:.1f} s"
-        return (f"{self.method} zeta={self.zeta:g}: {self.successes}/{self.episodes} success, {times} "
+        diverged = f", {self.diverged} diverged" if self.diverged else ""
+        return (f"{self.method} zeta={self.zeta:g}: {self.successes}/{self.episodes} success, {times}{diverged} "
                 f"(seed {self.seed}, {self.wall_seconds:.1f} s wall on {self.workers} workers)")
 
 
@@ -191,37 +199,65 @@ def presearch_outcome(env, info: dict[str, Any]) -> bool | None:
 
 
 def run_trial(env, policy: Policy, config: EvaluationConfig, index: int, seed: int) -> TrialRecord:
-    """Run one trial of ``policy`` on ``env`` to its end."""
+    """Run one trial of ``policy`` on ``env`` to its end (outcome ``"diverged"`` if its plume diverges)."""
+    from sb3_plume.simulator import PlumeInstabilityError
+
     start, source = trial_positions(config, seed)
     options: dict[str, Any] = {"source": source}
     if start is not None:
         options["start"] = start
-    obs, info = env.reset(seed=seed, options=options)
-    task = env.task
-    start_xy = task.trajectories[0][0]
-    first_detection = info["time"] if info["detected"] else None
-    presearch = presearch_outcome(env, info)
-    done, success = presearch is not None, bool(presearch)
-    policy.reset(obs, info)
-    while not done:
-        obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
-        if first_detection is None and info["detected"]:
-            first_detection = info["time"]
-        success = bool(info["is_success"])
-        done = terminated or truncated
+    first_detection: float | None = None
+    try:
+        obs, info = env.reset(seed=seed, options=options)
+        first_detection = info["time"] if info["detected"] else None
+        presearch = presearch_outcome(env, info)
+        done, success = presearch is not None, bool(presearch)
+        policy.reset(obs, info)
+        while not done:
+            obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
+            if first_detection is None and info["detected"]:
+                first_detection = info["time"]
+            success = bool(info["is_success"])
+            done = terminated or truncated
+    except PlumeInstabilityError:
+        return _diverged_record(env, config, index, seed, source, first_detection)
     if success:
         outcome = "found"
     elif info["time"] >= config.max_seconds - 1e-9:
         outcome = "timeout"
     else:
         outcome = "left_area"
-    path = [(round(x, 3), round(y, 3)) for x, y in task.trajectories[0]] if config.keep_trajectories else None
     return TrialRecord(
         index=index, seed=seed, success=success, outcome=outcome,
         search_time=float(info["time"]) if success else None, end_time=float(info["time"]),
         presearch_seconds=float(info["presearch_seconds"]), first_detection_time=first_detection,
-        start=(float(start_xy[0]), float(start_xy[1])), source=source, trajectory=path,
+        start=_start_of(env), source=source, trajectory=_path_of(env, config),
     )
+
+
+def _diverged_record(env, config: EvaluationConfig, index: int, seed: int, source: tuple[float, float],
+                     first_detection: float | None) -> TrialRecord:
+    """The record of a trial whose plume diverged, at reset or while the robot searched."""
+    task = env.unwrapped.task
+    return TrialRecord(
+        index=index, seed=seed, success=False, outcome="diverged", search_time=None,
+        end_time=float(task.time[0]), presearch_seconds=float(task.presearch_seconds[0]),
+        first_detection_time=first_detection, start=_start_of(env), source=source,
+        trajectory=_path_of(env, config),
+    )
+
+
+def _start_of(env) -> tuple[float, float]:
+    """Where robot 0 started (m): the first point of its trajectory."""
+    x, y = env.unwrapped.task.trajectories[0][0]
+    return float(x), float(y)
+
+
+def _path_of(env, config: EvaluationConfig) -> list[tuple[float, float]] | None:
+    """Robot 0's positions (m), one per second, when the protocol keeps trajectories."""
+    if not config.keep_trajectories:
+        return None
+    return [(round(x, 3), round(y, 3)) for x, y in env.unwrapped.task.trajectories[0]]
 
 
 # ---------------------------------------------------------------------- worker processes
@@ -293,4 +329,5 @@ def summarise(method: str, config: EvaluationConfig, records: list[TrialRecord],
         seeds=[r.seed for r in records], start=config.start, source=config.source,
         mean_wind=tuple(config.mean_wind), max_seconds=float(config.max_seconds), workers=workers,
         wall_seconds=round(wall_seconds, 3), trials=records,
+        diverged=sum(r.outcome == "diverged" for r in records),
     )

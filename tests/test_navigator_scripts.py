@@ -94,29 +94,20 @@ def test_dagger_max_episode_seconds_sets_the_rollouts_time_limit(tmp_path):
 
 
 def test_wall_step_weight_counts_the_distance_to_the_nearest_wall():
-    import importlib.util
-
+    from sb3_plume.experiments.dagger import wall_step_weight
     from sb3_plume.simulator import PlumeConfig
 
-    spec = importlib.util.spec_from_file_location("dagger_navigator", ROOT / "scripts" / "dagger_navigator.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    weight = module.wall_step_weight(PlumeConfig(), 4.0, 10.0)  # area x in [0, 100], y in [-50, 50] m
+    weight = wall_step_weight(PlumeConfig(), 4.0, 10.0)  # area x in [0, 100], y in [-50, 50] m
     assert [weight({"position": p}) for p in ((50, 0), (9, 0), (50, 41), (95, -45), (11, -39))] == [1, 4, 4, 4, 1]
 
 
 def test_exit_reweight_weights_the_approach_of_rollouts_that_left_the_area_only():
-    import importlib.util
-
     import numpy as np
 
-    from sb3_plume.experiments.dagger import RelabelledEpisode
+    from sb3_plume.experiments.dagger import RelabelledEpisode, exit_reweight
     from sb3_plume.simulator import PlumeConfig
 
-    spec = importlib.util.spec_from_file_location("dagger_navigator", ROOT / "scripts" / "dagger_navigator.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    reweight = module.exit_reweight(PlumeConfig(), 10.0, 3)  # area x in [0, 100], y in [-50, 50] m
+    reweight = exit_reweight(PlumeConfig(), 10.0, 3)  # area x in [0, 100], y in [-50, 50] m
 
     def episode(position, success=False):
         return RelabelledEpisode(np.zeros((6, 7), np.float32), np.zeros((5, 1), np.float32),

@@ -75,6 +75,39 @@ def weight_tail(episode: RelabelledEpisode, weight: float, window: int) -> Relab
     return replace(episode, weights=weights)
 
 
+def wall_step_weight(plume_config, weight: float, distance: float) -> Callable[[dict[str, Any]], float]:
+    """A :func:`dagger` ``step_weight``: ``weight`` within ``distance`` m of a wall of the area, 1 elsewhere.
+
+    A student that copies its teacher's turns at the walls a little late leaves the area, which ends the episode
+    as a failure, while the same error in open field costs a second.
+    """
+    (x0, x1), (y0, y1) = plume_config.x_range, plume_config.y_range
+
+    def step_weight(info: dict[str, Any]) -> float:
+        x, y = float(info["position"][0]), float(info["position"][1])
+        return weight if min(x - x0, x1 - x, y - y0, y1 - y) < distance else 1.0
+    return step_weight
+
+
+def left_area(plume_config, episode: RelabelledEpisode) -> bool:
+    """Whether a rollout ended outside the area (``final_info``'s position beyond a wall)."""
+    if episode.success or episode.final_info is None:
+        return False
+    return not plume_config.contains(episode.final_info["position"])
+
+
+def exit_reweight(plume_config, weight: float, window: int) -> Callable[[RelabelledEpisode], RelabelledEpisode]:
+    """A :func:`dagger` ``reweight``: the last ``window`` steps of a rollout that left the area weigh ``weight``.
+
+    The teacher's labels there say how the exit would have been avoided, and a student exits in a few per cent of
+    its rollouts, so those labels weigh little in an unweighted fit. Unlike :func:`wall_step_weight` it weights
+    only the approaches that went wrong, not every step near a wall.
+    """
+    def reweight(episode: RelabelledEpisode) -> RelabelledEpisode:
+        return weight_tail(episode, weight, window) if left_area(plume_config, episode) else episode
+    return reweight
+
+
 def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert_probability: float,
                        rng: np.random.Generator, action_noise_std: float = 0.0,
                        step_weight: Callable[[dict[str, Any]], float] | None = None) -> list[RelabelledEpisode]:

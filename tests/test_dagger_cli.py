@@ -1,0 +1,52 @@
+"""``sb3_plume dagger``: the shipped agent's recipe from the command line, at a tiny budget."""
+
+from __future__ import annotations
+
+import json
+import shlex
+
+import pytest
+
+from sb3_plume.cli.dagger import SHIPPED_RECIPE
+from sb3_plume.cli.main import main
+
+TINY = ["--iterations", "0", "--episodes", "2", "--steps", "2", "--batch-size", "2", "--max-episode-seconds", "12",
+        "--seed", "3"]
+
+
+def test_defaults_are_the_shipped_recipe_and_the_record_replays_it_from_any_folder(tmp_path, monkeypatch):
+    from sb3_plume.experiments.training import parameters_digest
+    from sb3_plume.recurrent_td3 import RecurrentTD3
+
+    monkeypatch.chdir(tmp_path)  # no zoo_configs/ here: the packaged copy of the recipe's config is used
+    assert main(["dagger", "--out", "first", *TINY]) == 0
+    record = json.loads((tmp_path / "first" / "dagger.json").read_text())
+    assert record["method"] == SHIPPED_RECIPE["method"]
+    assert record["expert_kwargs"] == json.loads(SHIPPED_RECIPE["expert_kwargs"])
+    assert record["exit_weight"] == {"weight": 10.0, "window": 30}
+    assert record["env_kwargs"]["zeta_range"] == [2.0, 7.0] and record["env_kwargs"]["random_source"] is True
+    assert record["env_kwargs"]["observe_position"] is True and record["env_kwargs"]["delta_encoding"] == "log"
+    assert record["env_kwargs"]["max_episode_seconds"] == 12.0  # the option given beats the recipe's 400 s
+    # The recorded command spells out every option, so it replays the job even if the defaults change.
+    words = shlex.split(record["command"])
+    assert words[:2] == ["sb3_plume", "dagger"]
+    for flag in ("--exit-weight", "--zeta-range", "--random-source", "--config", "--expert-kwargs", "--steps"):
+        assert flag in words
+    words[words.index("--out") + 1] = "again"
+    assert main(words[1:]) == 0
+    first, again = (RecurrentTD3.load(tmp_path / name / "model.zip") for name in ("first", "again"))
+    assert parameters_digest(first) == parameters_digest(again)
+    assert first.observation_env_kwargs == {"observe_position": True, "delta_encoding": "log", "delta_max": 400}
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--exit-weight", "0"], "--exit-weight 0.0: must be a positive weight"),
+    (["--zeta-range", "2", "11"], "zeta"),
+    (["--init", "missing.zip"], "--init missing.zip: needs a saved RecurrentTD3 model file"),
+    (["--expert-kwargs", '{"wall": 3}'], "unexpected keyword argument 'wall'"),
+])
+def test_bad_input_is_one_line_naming_the_value(tmp_path, capsys, args, message):
+    assert main(["dagger", "--out", str(tmp_path), *TINY, *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and err.startswith("sb3_plume dagger: error:")
+    assert not (tmp_path / "model.zip").exists()

@@ -4,8 +4,9 @@
         [--model rtd3=pretrained:rtd3_plume] [--workers 2] [--seed 500]
 
 Conditions (``CONDITIONS``): the Table start and source at other turbulence (zeta 3, 4, 6, 7), random
-starts and sources at zeta 2, 5 and 6, other fixed starts and sources, and mean winds turned by 30 and
--45 degrees (random starts and sources, so that the plume stays in the area). 400-s trials, trial seeds
+starts and sources at zeta 2, 5 and 6, other fixed starts and sources, mean winds turned by 30 and
+-45 degrees (random starts and sources, so that the plume stays in the area), and mean winds of 0.5 and
+2 m/s instead of 1 on the Table positions. 400-s trials, trial seeds
 from ``--seed`` (not the seeds of ``sb3_plume tables``). Writes ``results/beyond_paper.md`` and ``.json``.
 """
 
@@ -40,6 +41,10 @@ CONDITIONS: dict[str, dict] = {
                                                                   mean_wind=turned(30.0)),
     "wind turned -45 deg, random start and source, zeta=5": dict(zeta=5.0, start=None, source=None,
                                                                   mean_wind=turned(-45.0)),
+    # Every method was built and trained at U0 = 1 m/s; the plume's width and the time a filament takes to
+    # reach the robot both scale with the wind speed.
+    **{f"wind {u:g} m/s, Table positions, zeta=5": dict(zeta=5.0, start=TABLE_START, source=TABLE_SOURCE,
+                                                        mean_wind=turned(0.0, u)) for u in (0.5, 2.0)},
 }
 
 

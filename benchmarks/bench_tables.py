@@ -38,7 +38,8 @@ def main() -> None:
         wall = time.perf_counter() - start
         load_after = os.getloadavg()[0]
         runs = json.loads(data.read_text())["runs"]
-    rows = [f"| {r['method']} | {r['zeta']:g} | {r['successes']}/{r['episodes']} | {r['wall_seconds']:.0f} |"
+    rows = [f"| {r['method']} | {r['zeta']:g} | skipped: {r['skipped']} | — |" if r.get("skipped") else
+            f"| {r['method']} | {r['zeta']:g} | {r['successes']}/{r['episodes']} | {r['wall_seconds']:.0f} |"
             for r in runs]
     verdict = "met" if wall <= TARGET_SECONDS else "missed"
     body = "\n".join([

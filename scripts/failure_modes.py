@@ -60,7 +60,7 @@ def main() -> int:
 
     command = "python scripts/failure_modes.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     rows = []
-    for name in ("found", "no plume", "timeout", "left area"):
+    for name in ("found", "no plume", "timeout", "left area", "diverged"):
         total = sum(n for (c, _), n in counts.items() if c == name)
         rows.append(f"| {name} | {total} | {counts.get((name, True), 0)} | {counts.get((name, False), 0)} |")
     lines = [f"# Failure modes of `{args.model}` at zeta = {args.zeta:g}", "", f"Command: `{command}`", "",

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import shlex
 
 import pytest
 
-from sb3_plume.cli.dagger import SHIPPED_RECIPE
+from sb3_plume.cli.dagger import SHIPPED_RECIPE, SHIPPED_TEACHER_KWARGS, add_arguments
 from sb3_plume.cli.main import main
 
 TINY = ["--iterations", "0", "--episodes", "2", "--steps", "2", "--batch-size", "2", "--max-episode-seconds", "12",
@@ -22,7 +23,7 @@ def test_defaults_are_the_shipped_recipe_and_the_record_replays_it_from_any_fold
     assert main(["dagger", "--out", "first", *TINY]) == 0
     record = json.loads((tmp_path / "first" / "dagger.json").read_text())
     assert record["method"] == SHIPPED_RECIPE["method"]
-    assert record["expert_kwargs"] == json.loads(SHIPPED_RECIPE["expert_kwargs"])
+    assert record["expert_kwargs"] == json.loads(SHIPPED_TEACHER_KWARGS)
     assert record["exit_weight"] == {"weight": 10.0, "window": 30}
     assert record["env_kwargs"]["zeta_range"] == [2.0, 7.0] and record["env_kwargs"]["random_source"] is True
     assert record["env_kwargs"]["observe_position"] is True and record["env_kwargs"]["delta_encoding"] == "log"
@@ -30,8 +31,15 @@ def test_defaults_are_the_shipped_recipe_and_the_record_replays_it_from_any_fold
     # The recorded command spells out every option, so it replays the job even if the defaults change.
     words = shlex.split(record["command"])
     assert words[:2] == ["sb3_plume", "dagger"]
-    for flag in ("--exit-weight", "--zeta-range", "--random-source", "--config", "--expert-kwargs", "--steps"):
-        assert flag in words
+    dagger_parser = argparse.ArgumentParser()
+    add_arguments(dagger_parser, SHIPPED_RECIPE)
+    replayed = dagger_parser.parse_args(words[2:])
+    for action in (a for a in dagger_parser._actions if a.option_strings and a.dest != "help"):
+        value = getattr(replayed, action.dest)  # every option that holds a value is written out
+        if value is None or value is False:
+            continue
+        assert any(flag in words for flag in action.option_strings), action.dest
+    assert "--no-random-source" not in words and "--exit-window" in words
     words[words.index("--out") + 1] = "again"
     assert main(words[1:]) == 0
     first, again = (RecurrentTD3.load(tmp_path / name / "model.zip") for name in ("first", "again"))
@@ -39,9 +47,22 @@ def test_defaults_are_the_shipped_recipe_and_the_record_replays_it_from_any_fold
     assert first.observation_env_kwargs == {"observe_position": True, "delta_encoding": "log", "delta_max": 400}
 
 
+def test_another_teacher_gets_its_own_defaults_not_surge_casts(tmp_path):
+    assert main(["dagger", "--out", str(tmp_path), "--method", "moth", *TINY]) == 0
+    record = json.loads((tmp_path / "dagger.json").read_text())
+    assert record["method"] == "moth" and record["expert_kwargs"] == {}
+    assert "--expert-kwargs" not in shlex.split(record["command"])
+
+
+def test_an_out_that_is_a_file_is_refused_before_training(tmp_path, capsys):
+    (tmp_path / "taken").write_text("")
+    assert main(["dagger", "--out", str(tmp_path / "taken"), *TINY]) == 2
+    assert "is a file" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize(("args", "message"), [
     (["--exit-weight", "0"], "--exit-weight 0.0: must be a positive weight"),
-    (["--zeta-range", "2", "11"], "zeta"),
+    (["--zeta-range", "2", "11"], "zeta_range"),
     (["--init", "missing.zip"], "--init missing.zip: needs a saved RecurrentTD3 model file"),
     (["--expert-kwargs", '{"wall": 3}'], "unexpected keyword argument 'wall'"),
 ])

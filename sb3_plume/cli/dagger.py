@@ -5,7 +5,7 @@ walls, overshoot casts, a first cast leaning upwind and up to 8 casts as the tea
 a log-scaled delta; 8 rounds of 600 rollouts of 400 s with the source drawn at random and zeta drawn from [2, 7];
 2000 fitting steps per round; the last 30 steps of rollouts that left the area weighted 10 times). About 45 minutes
 on one core of a 2-core AVX2 machine in fp32 (10-14 on an AMX machine in bf16). Every option can be changed, e.g.
-``--method infotaxis --expert-kwargs '{}'`` for another teacher.
+``--method infotaxis`` for another teacher (with its own defaults; ``--expert-kwargs JSON`` sets its arguments).
 
 It builds the model of ``--config`` (or loads ``--init``), then runs :func:`sb3_plume.experiments.dagger.dagger` in
 the training env of that config (its env settings; turbulence drawn per episode from ``--zeta-range``;
@@ -38,11 +38,13 @@ from typing import Any
 
 from sb3_plume.experiments.settings import CONFIG_DIR
 
+#: The shipped agent's teacher: surge-cast's arguments in the recipe (``--expert-kwargs '{}'`` for its spec defaults).
+SHIPPED_TEACHER_KWARGS = ('{"wall_margin": 6, "lost_time": 3, "overshoot_cast": 0.35, "first_cast_upwind": 0.5, '
+                          '"max_casts": 8}')
 #: The shipped agent's recipe (``pretrained/rtd3_plume``, session 11): the defaults of ``sb3_plume dagger``.
 SHIPPED_RECIPE: dict[str, Any] = {
     "method": "surge-cast",
-    "expert_kwargs": '{"wall_margin": 6, "lost_time": 3, "overshoot_cast": 0.35, "first_cast_upwind": 0.5, '
-                     '"max_casts": 8}',
+    "expert_kwargs": None,  # surge-cast: SHIPPED_TEACHER_KWARGS; another teacher: its own defaults
     "config": Path("zoo_configs/probes/rtd3_recipe_position_logdelta.yml"),
     "zeta_range": (2.0, 7.0),
     "random_source": True,
@@ -78,7 +80,9 @@ def add_arguments(parser: argparse.ArgumentParser, defaults: dict[str, Any]) -> 
     parser.add_argument("--out", type=Path, required=True, help="run folder")
     parser.add_argument("--method", default=defaults["method"], choices=NAVIGATOR_METHODS, help="the teacher")
     parser.add_argument("--expert-kwargs", default=defaults["expert_kwargs"], metavar="JSON",
-                        help="JSON object of the teacher's constructor arguments (angles in rad)")
+                        help="JSON object of the teacher's constructor arguments (angles in rad); with sb3_plume "
+                             f"dagger, None means {SHIPPED_TEACHER_KWARGS} for surge-cast and the defaults of any "
+                             "other teacher")
     parser.add_argument("--config", type=Path, default=defaults["config"],
                         help="rl-zoo3 style YAML of the student and its task (zoo_configs/... is also found in the "
                              "installed package)")
@@ -90,7 +94,8 @@ def add_arguments(parser: argparse.ArgumentParser, defaults: dict[str, Any]) -> 
     parser.add_argument("--wind-angle-range", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
                         help="turn the mean wind by an angle drawn per episode (degrees)")
     parser.add_argument("--max-episode-seconds", type=float, default=defaults["max_episode_seconds"], metavar="S",
-                        help="time limit of the rollouts in s (None: the config's)")
+                        help="time limit of the rollouts in s (scripts/dagger_navigator.py leaves it unset: the "
+                             "config's)")
     parser.add_argument("--iterations", type=int, default=defaults["iterations"], help="DAgger rounds after round 0")
     parser.add_argument("--episodes", type=int, default=defaults["episodes"], help="rollouts per round")
     parser.add_argument("--steps", type=int, default=defaults["steps"], help="fitting steps per round")
@@ -122,7 +127,10 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args: argparse.Namespace) -> int:
-    return train(prepare(args), explicit_command(args))
+    if args.expert_kwargs is None and args.method == SHIPPED_RECIPE["method"]:
+        args.expert_kwargs = SHIPPED_TEACHER_KWARGS  # the recipe's teacher (recorded in the command)
+    job = prepare(args)
+    return train(job, explicit_command(args))
 
 
 def explicit_command(args: argparse.Namespace) -> str:
@@ -179,6 +187,8 @@ def check_arguments(args: argparse.Namespace) -> None:
     if args.init is not None and (args.init.suffix != ".zip" or not args.init.is_file()):
         raise ValueError(f"--init {args.init}: needs a saved RecurrentTD3 model file (.zip); an export folder or "
                          "pretrained:NAME holds the policy alone, without the optimizer DAgger trains with")
+    if args.out.exists() and not args.out.is_dir():
+        raise ValueError(f"--out {args.out}: is a file; give a folder for the run (created if missing)")
 
 
 def prepare(args: argparse.Namespace) -> dict[str, Any]:
@@ -194,6 +204,10 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
     from sb3_plume.experiments.training import build_model, make_training_env, split_hyperparams
 
     check_arguments(args)
+    try:  # before anything is built: an unwritable place fails now, in one line
+        args.out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ValueError(f"--out {args.out}: cannot create the folder ({exc.strerror})") from None
     torch.set_num_threads(1)
     settings = DaggerSettings(args.iterations, args.episodes, args.steps, args.batch_size, args.expert_decay)
     settings.validate()

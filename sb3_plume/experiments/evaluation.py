@@ -207,8 +207,10 @@ def run_trial(env, policy: Policy, config: EvaluationConfig, index: int, seed: i
     if start is not None:
         options["start"] = start
     first_detection: float | None = None
+    in_reset = True
     try:
         obs, info = env.reset(seed=seed, options=options)
+        in_reset = False
         first_detection = info["time"] if info["detected"] else None
         presearch = presearch_outcome(env, info)
         done, success = presearch is not None, bool(presearch)
@@ -220,7 +222,7 @@ def run_trial(env, policy: Policy, config: EvaluationConfig, index: int, seed: i
             success = bool(info["is_success"])
             done = terminated or truncated
     except PlumeInstabilityError:
-        return _diverged_record(env, config, index, seed, source, first_detection)
+        return _diverged_record(env, config, index, seed, source, first_detection, in_reset)
     if success:
         outcome = "found"
     elif info["time"] >= config.max_seconds - 1e-9:
@@ -236,12 +238,14 @@ def run_trial(env, policy: Policy, config: EvaluationConfig, index: int, seed: i
 
 
 def _diverged_record(env, config: EvaluationConfig, index: int, seed: int, source: tuple[float, float],
-                     first_detection: float | None) -> TrialRecord:
+                     first_detection: float | None, in_reset: bool) -> TrialRecord:
     """The record of a trial whose plume diverged, at reset or while the robot searched."""
     task = env.unwrapped.task
+    # Inside reset the robot's clock only runs during the zigzag pre-search, which records its length at its end.
+    presearch = float(task.time[0]) if in_reset else float(task.presearch_seconds[0])
     return TrialRecord(
         index=index, seed=seed, success=False, outcome="diverged", search_time=None,
-        end_time=float(task.time[0]), presearch_seconds=float(task.presearch_seconds[0]),
+        end_time=float(task.time[0]), presearch_seconds=presearch,
         first_detection_time=first_detection, start=_start_of(env), source=source,
         trajectory=_path_of(env, config),
     )

@@ -64,7 +64,8 @@ def _summary_result(summary: dict[str, Any]) -> EvaluationResult:
         success_rate=float(summary["success_rate"]), mean_search_time=summary["mean_search_time"],
         std_search_time=summary["std_search_time"], seeds=list(summary["seeds"]), start=pair(summary["start"]),
         source=pair(summary["source"]), mean_wind=pair(summary["mean_wind"]), max_seconds=float(summary["max_seconds"]),
-        workers=int(summary["workers"]), wall_seconds=float(summary["wall_seconds"]), trials=[])
+        workers=int(summary["workers"]), wall_seconds=float(summary["wall_seconds"]), trials=[],
+        diverged=int(summary.get("diverged", 0)))
 
 
 def load_table_runs(json_path: Path | str) -> list[TableRun]:

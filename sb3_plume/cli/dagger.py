@@ -243,7 +243,8 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def train(job: dict[str, Any], command: str) -> int:
-    """Run DAgger (and what follows it) on a :func:`prepare`'d job; write the models and OUT/dagger.json."""
+    """Run DAgger (and what follows it) on a :func:`prepare`'d job (prepare made OUT); write the models and
+    OUT/dagger.json."""
     import gymnasium as gym
     import numpy as np
 
@@ -253,7 +254,6 @@ def train(job: dict[str, Any], command: str) -> int:
 
     args, model, env_kwargs = job["args"], job["model"], job["env_kwargs"]
     settings, self_settings = job["settings"], job["self_settings"]
-    args.out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     rounds: list[dict[str, Any]] = []
     self_rounds: list[dict[str, Any]] = []

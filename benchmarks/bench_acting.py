@@ -29,7 +29,7 @@ N_ENVS = 8
 
 
 def always_switch(policy: RecurrentTD3Policy, mode: bool) -> None:
-    """``set_training_mode`` before session 8: walk every submodule at every call."""
+    """``set_training_mode`` before commit 1a4efa4: walk every submodule at every call."""
     policy.actor.train(mode)
     policy.critic.train(mode)
     policy.training = mode
@@ -48,7 +48,8 @@ def main() -> None:
     model._setup_learn(10_000)
     noise = VectorizedActionNoise(NormalActionNoise(np.zeros(1), 0.111 * np.ones(1)), N_ENVS)
     shortcut = RecurrentTD3Policy.set_training_mode
-    rows = {"set_training_mode as shipped": shortcut, "nn.Module.train at every step (before session 8)": always_switch}
+    rows = {"set_training_mode as shipped": shortcut,
+            "nn.Module.train at every step (before commit 1a4efa4)": always_switch}
     times: dict[str, list[float]] = {name: [] for name in rows}
     load_before = os.getloadavg()[0]
     for _ in range(args.rounds):

@@ -22,9 +22,9 @@ import torch as th
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # run as a plain script
 
 from benchmarks.report import load_line, write_section  # noqa: E402
-from sb3_plume.experiments.dagger import RelabelledEpisode, fit_actor  # noqa: E402
 from sb3_plume.experiments.settings import load_hyperparams  # noqa: E402
 from sb3_plume.experiments.training import build_model, make_training_env, split_hyperparams  # noqa: E402
+from sb3_plume.imitation.dagger import RelabelledEpisode, fit_actor  # noqa: E402
 from sb3_plume.recurrent_td3.recurrent_td3 import native_bfloat16, resolve_autocast_dtype  # noqa: E402
 
 CONFIG = Path("zoo_configs/probes/rtd3_recipe_position_logdelta.yml")

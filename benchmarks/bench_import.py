@@ -1,4 +1,4 @@
-"""How long ``import sb3_plume`` takes, and that it loads neither torch nor SB3 (issue 10: ≤ 0.5 s).
+"""How long ``import sb3_plume`` takes, and that it loads neither torch nor SB3 (target ≤ 0.5 s).
 
     python benchmarks/bench_import.py
 

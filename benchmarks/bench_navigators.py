@@ -3,7 +3,7 @@
     python benchmarks/bench_navigators.py            # writes the "navigators" section of results/benchmarks.md
     python benchmarks/bench_navigators.py --methods bayesian --workers 1   # re-measures one row, keeps the rest
 
-Targets (issue 4): the Bayesian map <= 5 ms per step at 40 x 25 cells and 100 s of history on one core;
+Targets: the Bayesian map <= 5 ms per step at 40 x 25 cells and 100 s of history on one core;
 100 Table trials of any hand-coded method <= 2 minutes on this machine.
 """
 

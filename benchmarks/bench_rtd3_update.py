@@ -7,8 +7,8 @@ with the updated critic) and each speed lever alone and combined: ``reuse_critic
 heads too (``autocast_heads=True``), and
 training windows (``sequence_length=48, burn_in=16``: 64-step sequences, batch 64 windows, i.e.
 3,072 loss steps against 6,400 padded steps of whole episodes), at hidden sizes 128 and 64, and RDPG, and
-``rtd3.yml`` with its memory tensors cast to fp32 between the RNNs and the bf16 heads (what sessions up
-to 7 ran) beside the bf16 ones it keeps now. The rows take turns, one update each per round.
+``rtd3.yml`` with its memory tensors cast to fp32 between the RNNs and the bf16 heads (what the code before
+commit 1a4efa4 ran) beside the bf16 ones it keeps now. The rows take turns, one update each per round.
 Results go to ``results/benchmarks.md`` (section ``rtd3_update``).
 """
 
@@ -73,7 +73,7 @@ def build(algo: type[RecurrentTD3], hidden: int, share: bool, reuse: bool, **kwa
 
 
 class FP32MemoryTD3(RecurrentTD3):
-    """RecurrentTD3 whose recurrent passes return fp32 under bf16 heads too (sessions 7 and before), for the
+    """RecurrentTD3 whose recurrent passes return fp32 under bf16 heads too (the code before commit 1a4efa4), for the
     same-process comparison with the bf16 memory tensors that ``autocast_heads`` now keeps."""
 
     _fp32_memory = True
@@ -114,7 +114,7 @@ def main() -> None:
         ("RecurrentTD3", 128, False, True, {**BF16_HEADS, **WINDOWS},
          "+ bf16 heads + reuse + windows (paper architecture, rtd3.yml)"),
         ("FP32MemoryTD3", 128, False, True, {**BF16_HEADS, **WINDOWS},
-         "the same, memory tensors cast to fp32 between RNN and heads (sessions 7 and before)"),
+         "the same, memory tensors cast to fp32 between RNN and heads (the code before commit 1a4efa4)"),
         ("RecurrentTD3", 128, True, True, {}, "+ share_critic_rnn + reuse_critic_memory"),
         ("RecurrentTD3", 128, True, True, {**BF16, **WINDOWS}, "+ share + reuse + bf16 + windows"),
         ("RecurrentTD3", 64, False, False, {}, "default"),

@@ -151,7 +151,7 @@ def main() -> None:
     )
     print(body)
     if not args.no_write:
-        write_section("simulator", "Simulator speed (issue 2)", body, command="python benchmarks/bench_simulator.py")
+        write_section("simulator", "Simulator speed", body, command="python benchmarks/bench_simulator.py")
 
 
 if __name__ == "__main__":

@@ -21,7 +21,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__)))) 
 
 from benchmarks.report import load_line, write_section  # noqa: E402
 
-#: The issue's target for the whole command (s).
+#: The target for the whole command (s).
 TARGET_SECONDS = 15 * 60
 
 

@@ -33,6 +33,7 @@ def register_algorithms() -> dict:
     ALGOS["rtd3"] = RecurrentTD3
     ALGOS["rdpg"] = RDPG
     _batch_plume_envs()
+    _drop_train_only_keys()
     _search_spaces()
     return ALGOS
 
@@ -61,6 +62,26 @@ def _sample(trial, n_actions: int, n_envs: int, additional_args: dict, space: di
     from sb3_plume.experiments.search_space import suggest
 
     return suggest(trial, space)
+
+
+def _drop_train_only_keys() -> None:
+    """Make rl-zoo3 ignore the config keys only ``sb3_plume train`` reads (``curriculum``, ``demonstrations``):
+    rl-zoo3 would pass them to the algorithm's constructor (idempotent)."""
+    import rl_zoo3.exp_manager as exp_manager
+
+    from sb3_plume.experiments.settings import TRAIN_ONLY_KEYS
+
+    manager = exp_manager.ExperimentManager
+    if getattr(manager.read_hyperparameters, "_sb3_plume", False):
+        return
+    original = manager.read_hyperparameters
+
+    def read_hyperparameters(self):
+        hyperparams, saved = original(self)
+        return {k: v for k, v in hyperparams.items() if k not in TRAIN_ONLY_KEYS}, saved
+
+    read_hyperparameters._sb3_plume = True  # type: ignore[attr-defined]
+    manager.read_hyperparameters = read_hyperparameters
 
 
 def _batch_plume_envs() -> None:

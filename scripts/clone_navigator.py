@@ -7,7 +7,7 @@ Collects ``--episodes`` episodes of the navigator in the training env of ``--con
 agent's observations, zigzag pre-search and rewards), then runs ``--steps`` updates of
 ``RecurrentTD3.pretrain_on_demonstrations`` on them with a dominant cloning term (``bc_weight`` 10), and
 saves the model. It measures how much of a navigator the recipe's networks can copy from its episodes
-(docs/training.md, session 5); evaluate the result with ``sb3_plume evaluate --method rtd3 --model OUT``.
+(docs/experiments/imitation.md); evaluate the result with ``sb3_plume evaluate --method dagger --model OUT``.
 """
 
 from __future__ import annotations
@@ -18,9 +18,9 @@ from pathlib import Path
 
 import torch
 
-from sb3_plume.experiments.demonstrations import collect_demonstrations
 from sb3_plume.experiments.settings import load_hyperparams
 from sb3_plume.experiments.training import build_model, make_training_env, split_hyperparams
+from sb3_plume.imitation.demonstrations import collect_demonstrations
 
 
 def main() -> int:

@@ -5,15 +5,15 @@
         [--config zoo_configs/rtd3_recipe.yml] [--init MODEL.zip] [--zeta-range 2 5] [--random-source]
         [--wind-angle-range LOW HIGH] [--max-episode-seconds S]
         [--iterations 6] [--episodes 200] [--steps 1000] [--seed 0]
-        [--polish-steps N [--polish-lr 1e-4]] [--wall-weight W [--wall-distance 10]]
         [--exit-weight W [--exit-window 30]]
-        [--no-dagger] [--self-imitation-rounds R [--candidates 4] [--noise-std 0.3] [--min-gain 5]]
 
 The same job as ``sb3_plume dagger`` (:mod:`sb3_plume.cli.dagger`, which documents every option), with the
-defaults of the probes of sessions 5-11 (``PROBE_DEFAULTS``: surge-cast as specified, ``rtd3_recipe.yml``, zeta
-in [2, 5], 6 rounds of 200 rollouts, 1000 fitting steps, no weighting), so that every command recorded in
-``results/dagger`` and ``docs/training.md`` still means what it meant. ``sb3_plume dagger`` defaults to the shipped
-agent's recipe instead. Writes OUT/model.zip, OUT/round<i>.zip after every round and OUT/dagger.json.
+defaults of the earlier imitation experiments (``PROBE_DEFAULTS``: surge-cast as specified, ``rtd3_recipe.yml``,
+zeta in [2, 5], 6 rounds of 200 rollouts, 1000 fitting steps, no weighting), so that the commands recorded in
+``results/experiments/imitation`` and ``docs/experiments/imitation.md`` still mean what they meant (except those of
+the removed options --polish-steps, --wall-weight, --self-imitation-rounds and --no-dagger, which never helped;
+git history has them). ``sb3_plume dagger`` defaults to the shipped imitation agent's recipe instead.
+Writes OUT/model.zip, OUT/round<i>.zip after every round and OUT/dagger.json.
 """
 
 from __future__ import annotations

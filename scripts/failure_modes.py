@@ -5,7 +5,7 @@
         [--out results/failure_modes_zeta5.md]
 
 Both methods run the same trials (random start and random source per trial, 400 s, trial seeds from
-``--seed``: the validation protocol of ``scripts/validate_agents.py``; ``--source X Y`` fixes the source).
+``--seed``: the validation protocol of ``sb3_plume validate``; ``--source X Y`` fixes the source).
 Each trial of the agent is put in one class: "found"; "no plume" (the env's zigzag pre-search used the whole
 trial without a detection, so the agent never acted); "timeout" and "left area" after the agent took over,
 split by whether the reference found the source in that trial. Writes the Markdown table, a JSON with every

@@ -6,7 +6,7 @@ Rolls the student out alone (random start and source, 400 s, the observation it 
 step with the teacher's action in the state the student reached (as a DAgger round does) and reports the mean
 absolute difference of the scaled actions (1 = a quarter turn) and each state's share of the total, by what the
 teacher is doing: surging (within ``lost_time`` of a detection), cast leg k after a loss, or zigzagging again
-after its last cast (``max_casts`` spent). Used in ``docs/training.md`` (session 10).
+after its last cast (``max_casts`` spent). Used in ``docs/experiments/imitation.md``.
 """
 
 from __future__ import annotations
@@ -21,8 +21,8 @@ import torch
 
 from sb3_plume import pretrained
 from sb3_plume.envs import PLUME_TRACKING_ID
-from sb3_plume.experiments.dagger import rollout_relabelled
 from sb3_plume.experiments.policies import ModelPolicy, NavigatorPolicy, build_navigator, load_model
+from sb3_plume.imitation.dagger import rollout_relabelled
 
 
 class RecordingExpert(NavigatorPolicy):

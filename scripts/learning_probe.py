@@ -7,11 +7,12 @@ For each seed it trains with the same code as ``sb3_plume train --stage 1`` (``-
 hyperparameters of the config, values parsed as YAML), then scores the final model on the
 *validation* protocol — random starts and random sources, ``--val-episodes`` trials at zeta = 2 and
 400 s, trial seeds 10_000 + seed — never on the Table protocol, which reports the shipped agents.
-It writes ``results/probes/NAME_seedS.json`` with the training curve summary (episodes and wall
-seconds until the 100-episode training success first reaches 50 % and 80 %, final last-100
-success) and the validation result, and the resolved config as ``results/probes/configs/NAME.yml`` (so
-the probe reruns as it ran even after the source config changes); ``scripts/probe_table.py`` turns those
-files into the ablation table of ``docs/training.md``.
+It writes ``results/experiments/rl_recipe/learning_probes/NAME_seedS.json`` with the training curve summary
+(episodes and wall seconds until the 100-episode training success first reaches 50 % and 80 %, final last-100
+success) and the validation result, and the resolved config as
+``results/experiments/rl_recipe/learning_probes/configs/NAME.yml`` (so the probe reruns as it ran even after the
+source config changes); ``scripts/probe_table.py`` turns those files into the ablation table of
+``docs/experiments/rl_recipe.md``.
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from sb3_plume.experiments.policies import ModelPolicy
 from sb3_plume.experiments.settings import TrainSettings, algorithm_class, load_hyperparams
 from sb3_plume.experiments.training import write_json
 
-PROBE_DIR = Path("results/probes")
+PROBE_DIR = Path("results/experiments/rl_recipe/learning_probes")
 
 
 def first_reach(successes: np.ndarray, walls: np.ndarray, level: float, window: int = 100):

@@ -1,4 +1,5 @@
-"""Probe (session 8, not kept): surge-cast with walls and overshoot casts, handing the overshot robot to infotaxis.
+"""Experiment (not kept, docs/experiments/navigators.md): surge-cast with walls and overshoot casts, handing the
+overshot robot to infotaxis.
 
     python scripts/probe_hybrid_teacher.py overshot 5 300 30000  # infotaxis while overshot, then surge-cast
     python scripts/probe_hybrid_teacher.py sticky 5 300 30000    # infotaxis for the rest once overshot

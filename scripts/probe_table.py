@@ -1,4 +1,6 @@
-"""The ablation table of the learning probes: ``results/probes/*.json`` -> ``results/probes.md``.
+"""The ablation table of the learning probes.
+
+``results/experiments/rl_recipe/learning_probes/*.json`` -> ``results/experiments/rl_recipe/learning_probes.md``.
 
     python scripts/probe_table.py
 
@@ -15,7 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-PROBE_DIR = Path("results/probes")
+PROBE_DIR = Path("results/experiments/rl_recipe/learning_probes")
+TABLE = Path("results/experiments/rl_recipe/learning_probes.md")
 
 
 def fmt(values: list, scale: float = 1.0, digits: int = 0) -> str:
@@ -31,7 +34,7 @@ def main() -> int:
         record = json.loads(path.read_text())
         records[record["name"]].append(record)
     lines = ["# Learning probes (ablation)", "",
-             "Written by `python scripts/probe_table.py` from `results/probes/*.json`; each file was written by "
+             f"Written by `python scripts/probe_table.py` from `{PROBE_DIR}/*.json`; each file was written by "
              "`scripts/learning_probe.py` with the command listed below the table.", "",
              "Stage 1 of the curriculum (zeta = 2, 200-s training episodes, 10 % random warm-up) per seed; "
              "train success = last 100 training episodes (with exploration noise); episodes / wall to 50 % and "
@@ -51,11 +54,11 @@ def main() -> int:
             f"{fmt([r['wall_to_80'] for r in rows])} | "
             f"{fmt([r['validation']['success_rate'] for r in rows], 100)} | "
             f"{fmt([r['validation']['mean_search_time'] for r in rows])} |")
-        commands += [f"python scripts/learning_probe.py {name} --config results/probes/configs/{name}.yml "
+        commands += [f"python scripts/learning_probe.py {name} --config {PROBE_DIR}/configs/{name}.yml "
                      f"--seeds {' '.join(str(r['seed']) for r in rows)} --episodes {rows[0]['episodes']}"]
-    lines += ["", "Rerun a row (its resolved config is committed in `results/probes/configs/`):", ""]
+    lines += ["", f"Rerun a row (its resolved config is committed in `{PROBE_DIR}/configs/`):", ""]
     lines += [f"- `{c}`" for c in commands] + [""]
-    Path("results/probes.md").write_text("\n".join(lines))
+    TABLE.write_text("\n".join(lines))
     print("\n".join(lines))
     return 0
 

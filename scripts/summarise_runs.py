@@ -11,27 +11,9 @@ from __future__ import annotations
 
 import argparse
 import json
-import shlex
 from pathlib import Path
 
-
-def command_of(settings: dict) -> str:
-    parts = ["sb3_plume train", f"--algo {settings['algo']}", f"--stage {settings['stage']}"]
-    if settings.get("config"):
-        parts.append(f"--config {settings['config']}")
-    episodes = settings["episodes"]
-    episodes = ",".join(map(str, episodes)) if isinstance(episodes, list | tuple) else episodes
-    parts += [f"--episodes {episodes}", f"--output {settings['output']}", f"--seed {settings['seed']}",
-              f"--checkpoint-every {settings['checkpoint_every']}", f"--eval-every {settings['eval_every']}",
-              f"--eval-episodes {settings['eval_episodes']}"]
-    if settings.get("snapshot_every"):
-        parts.append(f"--snapshot-every {settings['snapshot_every']}")
-    if settings.get("warmup_fraction", 0.1) != 0.1:
-        parts.append(f"--warmup-fraction {settings['warmup_fraction']}")
-    if settings.get("init_from"):
-        parts.append(f"--init-from {settings['init_from']}")
-    parts += [f"--env-kwarg {shlex.quote(f'{k}={v}')}" for k, v in (settings.get("env_overrides") or {}).items()]
-    return " ".join(parts)
+from sb3_plume.experiments.provenance import train_command
 
 
 def pct(value: float | None) -> str:
@@ -64,7 +46,7 @@ def main() -> None:
     for run in args.runs:
         meta = json.loads((run / "run.json").read_text())
         hp = meta["hyperparams"]
-        lines += [f"## {run.name}", "", f"`{command_of(meta['settings'])}`", ""]
+        lines += [f"## {run.name}", "", f"`{train_command(meta['settings'])}`", ""]
         if meta.get("note"):
             lines += [meta["note"], ""]
         if meta["settings"]["stage"] != "all":

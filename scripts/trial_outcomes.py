@@ -8,7 +8,7 @@ each exit crossed; and, over the successful trials, the mean time of the first d
 distance (m) from the robot's position then to the source and the mean time (s) from then to the source. The
 files need their trajectories (do not pass ``--no-trajectories``). With ``--versus B.json`` (the same command
 with another method: the same trial seeds) it also counts the trials by (outcome in A, outcome in B). Used in
-``docs/training.md`` (sessions 9 and 10).
+``docs/experiments/imitation.md``.
 """
 
 from __future__ import annotations

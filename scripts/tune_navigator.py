@@ -2,7 +2,7 @@
 
     python scripts/tune_navigator.py --method surge-cast --param lost_time 1 2 3 --param first_cast 2 4 6 \
         [--zetas 2 5] [--wind-angles 0 -20] [--episodes 150] [--seed 20000] [--passes 2] [--source X Y] \
-        [--out results/tuning_surge_cast.md]
+        [--out results/experiments/navigators/tuning_surge_cast_wall_margin.md]
 
 Coordinate search: from the navigator's defaults, each parameter in turn takes each listed value with the
 others held at the best so far, and keeps the best; ``--passes`` repeats the sweep. A setting's score is its
@@ -71,7 +71,7 @@ def main() -> int:
     parser.add_argument("--wind-angles", nargs="+", type=float, default=[0.0])
     parser.add_argument("--episodes", type=int, default=150)
     parser.add_argument("--seed", type=int, default=30_000,
-                        help="trial seeds (default 30000: disjoint from validate_agents.py's 20000 and the Table's)")
+                        help="trial seeds (default 30000: disjoint from sb3_plume validate's 20000 and the Table's)")
     parser.add_argument("--passes", type=int, default=1)
     parser.add_argument("--time-weight", type=float, default=0.0,
                         help="successes one second of mean search time is worth in the score")

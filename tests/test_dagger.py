@@ -10,7 +10,7 @@ from cue_recall import CueRecallEnv
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 
-from sb3_plume.experiments.dagger import (
+from sb3_plume.imitation.dagger import (
     DaggerSettings,
     RelabelledEpisode,
     dagger,
@@ -135,21 +135,7 @@ def test_fit_actor_weights_steps_and_ignores_labels_of_weight_zero():
         fit_actor(cue_model(), bad, 1)
 
 
-def test_rollout_step_weight_reads_the_info_the_label_came_from():
-    seen = []
-
-    def step_weight(info):
-        seen.append(info)
-        return 1.0 + len(seen)
-
-    [episode] = rollout_relabelled(cue_model(), CueExpert(), CueRecallEnv(), [2], 0.0, np.random.default_rng(0),
-                                   step_weight=step_weight)
-    np.testing.assert_array_equal(episode.weights, np.arange(2, 12, dtype=np.float32))
-    [plain] = rollout_relabelled(cue_model(), CueExpert(), CueRecallEnv(), [2], 0.0, np.random.default_rng(0))
-    assert plain.weights is None
-
-
-def test_weight_tail_weights_the_last_steps_on_top_of_step_weights_and_keeps_the_episode():
+def test_weight_tail_weights_the_last_steps_on_top_of_given_weights_and_keeps_the_episode():
     [episode] = rollout_relabelled(cue_model(), CueExpert(), CueRecallEnv(), [2], 0.0, np.random.default_rng(0))
     assert episode.final_info is not None  # where and how it ended: what a reweight decides on
     tailed = weight_tail(episode, 5.0, 3)
@@ -256,9 +242,9 @@ def test_fit_actor_steps_at_the_stated_rate_and_with_a_float16_gradient_scaler()
 def test_a_trial_the_presearch_ended_has_no_steps_and_is_scored_as_the_evaluation_does():
     """The agent acts from the first detection: a zigzag that passed the source, or ran out of time, first ends it."""
     from sb3_plume.envs import PlumeTrackingEnv
-    from sb3_plume.experiments.dagger import DAGGER_ENV_INDEX, presearch_outcome
     from sb3_plume.experiments.policies import NavigatorPolicy, build_navigator
-    from sb3_plume.experiments.training import episode_seed
+    from sb3_plume.imitation.dagger import DAGGER_ENV_INDEX, presearch_outcome
+    from sb3_plume.seeding import episode_seed
 
     env = PlumeTrackingEnv(zeta=5.0, max_episode_seconds=400.0, random_source=True)
     outcomes = {}

@@ -11,8 +11,8 @@ import yaml
 from test_train_cli import small_config
 
 from sb3_plume.envs import PLUME_TRACKING_ID
-from sb3_plume.experiments.demonstrations import DemonstrationSettings, collect_demonstrations
 from sb3_plume.experiments.settings import load_hyperparams
+from sb3_plume.imitation.demonstrations import DemonstrationSettings, collect_demonstrations
 
 ENV = {"zeta": 2.0, "detection_reward": 0.1, "max_episode_seconds": 200}
 

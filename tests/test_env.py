@@ -116,8 +116,11 @@ def test_time_limit_in_both_modes(timeout_is_terminal):
         _, reward, terminated, truncated, info = env.step(np.array([1.0], np.float32))
         if k < 11:
             assert not (terminated or truncated)
-    assert reward == REWARD_FAILURE and info["time"] == 12.0 and not info["is_success"]
+    assert info["time"] == 12.0 and not info["is_success"] and not info["detected"]
     assert (terminated, truncated) == ((True, False) if timeout_is_terminal else (False, True))
+    # A terminal timeout is the paper's -100 failure; a truncation bootstraps, so it must not also cost -100 (a
+    # learner would be charged the failure and the value of the states after it).
+    assert reward == (REWARD_FAILURE if timeout_is_terminal else 0.0)
 
 
 def test_detection_reward_is_one():

@@ -35,14 +35,8 @@ def test_tune_navigator_keeps_the_better_setting_and_writes_every_one_tried(tmp_
     ("tune_navigator.py", ["--param", "wall_margin", "90"], "wall_margin=90.0 m must be None or lie in"),
     ("tune_navigator.py", ["--param", "lost_time", "2", "--start", "foo"], "must be NAME=VALUE"),
     ("dagger_navigator.py", ["--expert-kwargs", '{"wall": 3}'], "unexpected keyword argument 'wall'"),
-    ("dagger_navigator.py", ["--self-imitation-rounds", "1", "--noise-std", "0"], "noise_std=0.0 must be in"),
-    ("dagger_navigator.py", ["--no-dagger"], "--no-dagger needs --init"),
-    ("dagger_navigator.py", ["--polish-steps", "-1"], "--polish-steps -1: must be >= 0"),
-    ("dagger_navigator.py", ["--polish-steps", "5", "--polish-lr", "0"], "--polish-lr 0.0: must be a positive"),
     ("dagger_navigator.py", ["--max-episode-seconds", "0"], "--max-episode-seconds 0.0: must be a positive"),
     ("dagger_navigator.py", ["--max-episode-seconds", "nan"], "--max-episode-seconds nan: must be a positive"),
-    ("dagger_navigator.py", ["--wall-weight", "0"], "--wall-weight 0.0: must be a positive weight"),
-    ("dagger_navigator.py", ["--wall-weight", "4", "--wall-distance", "-1"], "--wall-distance -1.0: must be"),
     ("dagger_navigator.py", ["--exit-weight", "-2"], "--exit-weight -2.0: must be a positive weight"),
     ("dagger_navigator.py", ["--exit-weight", "5", "--exit-window", "0"], "--exit-window 0: must be a number of"),
 ])
@@ -52,59 +46,20 @@ def test_bad_input_is_one_line_naming_the_value(tmp_path, script, args, message)
     assert "Traceback" not in proc.stderr and message in proc.stderr, proc.stderr
 
 
-def test_dagger_polish_fits_after_the_rounds_and_leaves_them_unchanged(tmp_path):
-    from sb3_plume.experiments.training import parameters_digest
-    from sb3_plume.recurrent_td3 import RecurrentTD3
-
-    common = ["--iterations", "0", "--episodes", "2", "--steps", "2", "--batch-size", "2", "--seed", "4"]
-    plain, polished = tmp_path / "plain", tmp_path / "polished"
-    for out, extra in ((plain, []), (polished, ["--polish-steps", "3", "--polish-lr", "3e-4"])):
-        proc = run_script("dagger_navigator.py", "--out", str(out), *common, *extra)
-        assert proc.returncode == 0, proc.stderr
-    record = json.loads((polished / "dagger.json").read_text())
-    assert {k: record["polish"][k] for k in ("steps", "learning_rate")} == {"steps": 3, "learning_rate": 3e-4}
-    # The polish fits the whole DAgger dataset: the round's rollouts less trials a pre-search ended (no steps).
-    assert 1 <= record["polish"]["dataset_episodes"] == record["rounds"][-1]["dataset_episodes"] <= 2
-    assert [entry["round"] for entry in record["rounds"]] == [0]  # the rounds' log keeps its format
-    assert json.loads((plain / "dagger.json").read_text())["polish"] is None
-    digest = {name: parameters_digest(RecurrentTD3.load(path))
-              for name, path in (("plain", plain / "model.zip"), ("round 0", polished / "round0.zip"),
-                                 ("polished", polished / "model.zip"), ("polish file", polished / "polish.zip"))}
-    assert digest["round 0"] == digest["plain"]  # the rounds do not depend on a polish that follows them
-    assert digest["polished"] == digest["polish file"] != digest["plain"]
-    # The export's README names the polish (its builder reads the rounds' log, which keeps its format).
-    sys.path.insert(0, str(ROOT / "scripts"))
-    try:
-        from export_pretrained import dagger_provenance
-    finally:
-        sys.path.remove(str(ROOT / "scripts"))
-    readme = "\n".join(dagger_provenance(polished, "polished_agent"))
-    assert f"Then 3 fitting steps at learning rate 0.0003 on all {record['polish']['dataset_episodes']} episodes" \
-        in readme
-
-
 def test_dagger_max_episode_seconds_sets_the_rollouts_time_limit(tmp_path):
     proc = run_script("dagger_navigator.py", "--out", str(tmp_path), "--iterations", "0", "--episodes", "1",
                       "--steps", "1", "--batch-size", "1", "--max-episode-seconds", "12", "--seed", "3")
     assert proc.returncode == 0, proc.stderr
     record = json.loads((tmp_path / "dagger.json").read_text())
     assert record["env_kwargs"]["max_episode_seconds"] == 12.0
-    assert record["wall_weight"] is None and record["exit_weight"] is None
+    assert record["exit_weight"] is None
     assert "--max-episode-seconds 12" in record["command"]
-
-
-def test_wall_step_weight_counts_the_distance_to_the_nearest_wall():
-    from sb3_plume.experiments.dagger import wall_step_weight
-    from sb3_plume.simulator import PlumeConfig
-
-    weight = wall_step_weight(PlumeConfig(), 4.0, 10.0)  # area x in [0, 100], y in [-50, 50] m
-    assert [weight({"position": p}) for p in ((50, 0), (9, 0), (50, 41), (95, -45), (11, -39))] == [1, 4, 4, 4, 1]
 
 
 def test_exit_reweight_weights_the_approach_of_rollouts_that_left_the_area_only():
     import numpy as np
 
-    from sb3_plume.experiments.dagger import RelabelledEpisode, exit_reweight
+    from sb3_plume.imitation.dagger import RelabelledEpisode, exit_reweight
     from sb3_plume.simulator import PlumeConfig
 
     reweight = exit_reweight(PlumeConfig(), 10.0, 3)  # area x in [0, 100], y in [-50, 50] m
@@ -146,7 +101,7 @@ def test_the_observation_settings_travel_with_the_model_into_exports_and_evaluat
     from sb3_plume.experiments.policies import ModelPolicy, load_model
     from sb3_plume.recurrent_td3 import export_policy
 
-    config = ROOT / "zoo_configs" / "probes" / "rtd3_recipe_position_logdelta.yml"
+    config = ROOT / "zoo_configs" / "rtd3_dagger.yml"
     proc = run_script("dagger_navigator.py", "--out", str(tmp_path), "--config", str(config), "--iterations", "0",
                       "--episodes", "1", "--steps", "1", "--batch-size", "1", "--seed", "3")
     assert proc.returncode == 0, proc.stderr
@@ -168,7 +123,7 @@ def test_the_observation_settings_travel_with_the_model_into_exports_and_evaluat
 
 
 def test_imitation_error_splits_the_students_error_by_the_teachers_state():
-    proc = run_script("imitation_error.py", "pretrained:rtd3_plume", "--expert-kwargs",
+    proc = run_script("imitation_error.py", "pretrained:rtd3_dagger_plume", "--expert-kwargs",
                       '{"wall_margin": 6, "lost_time": 3, "max_casts": 1}', "--episodes", "3", "--zeta", "5")
     assert proc.returncode == 0, proc.stderr
     rows = [line for line in proc.stdout.splitlines() if line.startswith("| ") and "steps" not in line]
@@ -176,7 +131,7 @@ def test_imitation_error_splits_the_students_error_by_the_teachers_state():
     assert states <= {"surging (odour within lost_time)", "cast leg 1", "zigzag after the last cast"}, states
     shares = [float(row.rstrip(" |").split(" | ")[-1]) for row in rows]
     assert sum(shares) == pytest.approx(1.0, abs=0.03)  # the shares split the whole error
-    proc = run_script("imitation_error.py", "pretrained:rtd3_plume", "--expert-kwargs", '{"walls": 1}')
+    proc = run_script("imitation_error.py", "pretrained:rtd3_dagger_plume", "--expert-kwargs", '{"walls": 1}')
     assert proc.returncode != 0 and "Traceback" not in proc.stderr and "walls" in proc.stderr
 
 

@@ -27,8 +27,25 @@ def test_shipped_agent_acts_and_runs_through_the_protocol(name):
     action, state = policy.predict(obs, state=None, episode_start=np.array([True]), deterministic=True)
     assert action.shape == (1, 1) and -1.0 <= float(action[0, 0]) <= 1.0
     config = EvaluationConfig(episodes=2, zeta=2.0, max_seconds=60.0, workers=1, progress=False)
-    result = evaluate(PolicySpec("rtd3", model_path=f"pretrained:{name}"), config, method="rtd3")
+    method = "td3" if name.startswith("td3") else "rdpg" if name.startswith("rdpg") else "rtd3"
+    result = evaluate(PolicySpec(method, model_path=f"pretrained:{name}"), config, method=method)
     assert result.episodes == 2 and 0.0 <= result.success_rate <= 1.0
+
+
+def test_every_shipped_readme_says_how_the_agent_was_trained():
+    """Imitation is never passed off as RL: each README names its training method in its first paragraph."""
+    for name in pretrained.available():
+        intro = (pretrained.path(name) / "README.md").read_text().split("\n\n")[1]
+        if "dagger" in name:
+            assert "DAgger" in intro and "no RL" in intro, name
+        else:
+            assert "trained by RL" in intro, name
+
+
+def test_a_renamed_agent_loads_under_its_old_name_with_a_warning():
+    for old, new in pretrained.RENAMED.items():
+        with pytest.warns(FutureWarning, match=f"now called '{new}'"):
+            assert pretrained.path(old) == pretrained.path(new)
 
 
 def test_unknown_agent_names_the_available_ones():

@@ -136,8 +136,8 @@ def test_shipped_configs_are_valid() -> None:
         assert hp["gamma"] == 0.9
         if algo != "ppo_lstm":
             assert hp["noise_std"] == pytest.approx(10 / 90, abs=1e-3) and hp["tau"] == 0.01
-    # Every variant config (and probe config) loads for the algorithm it is named after.
-    for path in sorted([*CONFIG_DIR.glob("*.yml"), *CONFIG_DIR.glob("probes/*.yml")]):
+    # Every variant config (and experiment config) loads for the algorithm it is named after.
+    for path in sorted([*CONFIG_DIR.glob("*.yml"), *CONFIG_DIR.glob("experiments/*.yml")]):
         algo = next(a for a in sorted(ALGORITHMS, key=len, reverse=True) if path.stem.startswith(a))
         assert load_hyperparams(path, algo)["policy"]
 
@@ -193,10 +193,10 @@ def test_init_from_fine_tunes_saved_weights_in_a_new_run(tmp_path: Path) -> None
 
 
 def test_init_from_an_agent_of_another_observation_names_the_shapes(tmp_path: Path) -> None:
-    # The shipped rtd3_plume reads the position (7 values); the plain config's env gives 5.
+    # The shipped rtd3_dagger_plume reads the position (7 values); the plain config's env gives 5.
     config = small_config("rtd3", tmp_path)
     proc = train("--algo", "rtd3", "--config", str(config), "--stage", "1", "--episodes", "2", "--eval-episodes", "0",
-                 "--output", str(tmp_path / "run"), "--init-from", "pretrained:rtd3_plume", check=False)
+                 "--output", str(tmp_path / "run"), "--init-from", "pretrained:rtd3_dagger_plume", check=False)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert "observations have shape (7,), this config's env (5,)" in proc.stderr
     assert len(proc.stderr.strip().splitlines()) <= 2  # usage line and the error, not a list of tensors
@@ -215,7 +215,7 @@ def test_init_from_an_agent_of_another_observation_names_the_shapes(tmp_path: Pa
     (tmp_path / "linear").mkdir()
     linear = small_config("rtd3", tmp_path / "linear", env_kwargs=env_kwargs)
     proc = train("--algo", "rtd3", "--config", str(linear), "--stage", "1", "--episodes", "2", "--eval-episodes", "0",
-                 "--output", str(tmp_path / "run3"), "--init-from", "pretrained:rtd3_plume", check=False)
+                 "--output", str(tmp_path / "run3"), "--init-from", "pretrained:rtd3_dagger_plume", check=False)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert "it was trained on the observation {'observe_position': True, 'delta_max': 400" in proc.stderr, proc.stderr
 

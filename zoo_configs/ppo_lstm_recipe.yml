@@ -1,5 +1,5 @@
 # sb3-contrib's RecurrentPPO with the RecurrentTD3 recipe's task settings (zoo_configs/rtd3_recipe.yml):
-# 64 LSTM units, detection reward 0.1 and gamma 0.95 (the circling optimum of docs/training.md), 8 batched
+# 64 LSTM units, detection reward 0.1 and gamma 0.95 (the circling optimum of docs/experiments/rl_recipe.md), 8 batched
 # envs; PPO's own settings are SB3's defaults except the rollout and epoch counts, sized so the recipe's
 # 8,500-episode curriculum trains in well under an hour here. Read by `sb3_plume train --algo ppo_lstm
 # --config zoo_configs/ppo_lstm_recipe.yml` and by rl-zoo3.

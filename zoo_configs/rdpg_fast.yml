@@ -1,7 +1,7 @@
 # RDPG with rtd3_fast.yml's sizes and stabiliser, so that the two recurrent methods compare at equal settings.
 # RDPG (Heess et al. 2015; the paper's baseline [30]) on the plume-tracking env, in rl-zoo3's format.
 # Read by `sb3_plume train --algo rdpg` (the curriculum) and by `python -m sb3_plume.zoo train --algo rdpg`
-# (one run at the zeta of env_kwargs). Unit conversions: shared/spec/recurrent_td3.md, section 1.
+# (one run at the zeta of env_kwargs). Units: one agent step = 1 s (the paper's T = 200 s is 200 steps).
 sb3_plume/PlumeTracking-v0:
   # rl-zoo3 only: one stage, ~10K episodes x ~145 agent steps (the pre-search zigzag is inside reset).
   # `sb3_plume train` counts episodes instead (--episodes, the paper's 10K per stage).

@@ -3,7 +3,7 @@
 # while +1 per detection rewards staying in the plume; at our budget (1.5K episodes per stage) both rtd3 and
 # td3 with gamma = 0.9 learned to circle in place (0/20 successes, see results/training_runs.md).
 # Read by `sb3_plume train --algo rtd3` (the curriculum) and by `python -m sb3_plume.zoo train --algo rtd3`
-# (one run at the zeta of env_kwargs). Unit conversions: shared/spec/recurrent_td3.md, section 1.
+# (one run at the zeta of env_kwargs). Units: one agent step = 1 s (the paper's T = 200 s is 200 steps).
 sb3_plume/PlumeTracking-v0:
   # rl-zoo3 only: one stage, ~10K episodes x ~145 agent steps (the pre-search zigzag is inside reset).
   # `sb3_plume train` counts episodes instead (--episodes, the paper's 10K per stage).

@@ -1,4 +1,4 @@
-# Recurrent TD3 recipe (issue 12): what measurement chose, see docs/training.md (ablation table).
+# Recurrent TD3 recipe: what measurement chose, see docs/experiments/rl_recipe.md (ablation table).
 # Same networks and task as zoo_configs/rtd3_fast.yml; the changes are named in the comments.
 # Read by `sb3_plume train --algo rtd3 --config zoo_configs/rtd3_recipe.yml` and by rl-zoo3.
 sb3_plume/PlumeTracking-v0:
@@ -33,3 +33,5 @@ sb3_plume/PlumeTracking-v0:
   noise_type: normal
   noise_std: 0.111
   learning_starts: 145000      # rl-zoo3 only; `sb3_plume train` counts the warm-up in episodes
+  curriculum:                  # `sb3_plume train` only (rl-zoo3 ignores it)
+    episodes: [1500, 2000, 2000, 3000]   # stages 1-4 (zeta 2, 3, 4, 5) when --episodes is not given

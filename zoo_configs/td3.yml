@@ -1,6 +1,6 @@
 # SB3 TD3 (Fujimoto et al. 2018; the paper's memoryless baseline [10]) on the plume-tracking env, in
 # rl-zoo3's format. Read by `sb3_plume train --algo td3` and `python -m sb3_plume.zoo train --algo td3`.
-# Unit conversions: shared/spec/recurrent_td3.md, section 1.
+# Units: one agent step = 1 s (the paper's T = 200 s is 200 steps).
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpPolicy

@@ -1,29 +1,25 @@
 """``sb3_plume dagger``: teach RecurrentTD3's recurrent actor a hand-coded navigator by DAgger (no RL, no critic).
 
-``sb3_plume dagger --out runs/dagger_seed0`` trains the shipped agent's recipe (``SHIPPED_RECIPE``: surge-cast with
-walls, overshoot casts, a first cast leaning upwind and up to 8 casts as the teacher; the position observation and
-a log-scaled delta; 8 rounds of 600 rollouts of 400 s with the source drawn at random and zeta drawn from [2, 7];
-2000 fitting steps per round; the last 30 steps of rollouts that left the area weighted 10 times). About 45 minutes
-on one core of a 2-core AVX2 machine in fp32 (10-14 on an AMX machine in bf16). Every option can be changed, e.g.
-``--method infotaxis`` for another teacher (with its own defaults; ``--expert-kwargs JSON`` sets its arguments).
+``sb3_plume dagger --out runs/dagger_seed0`` trains the recipe of the shipped imitation agent
+``pretrained:rtd3_dagger_plume`` (``SHIPPED_RECIPE``): surge-cast with walls, overshoot casts, a first cast
+leaning upwind and up to 8 casts as the teacher; the student and task of ``zoo_configs/rtd3_dagger.yml`` (the
+position observation and a log-scaled delta); 8 rounds of 600 rollouts of 400 s with the source drawn at random
+and zeta drawn from [2, 7]; 2000 fitting steps per round; the last 30 steps of rollouts that left the area
+weighted 10 times. About 45 minutes on one core of a 2-core AMD EPYC (AVX2, fp32), 10-14 on an Intel Xeon with
+AMX (bf16). Every option can be changed, e.g. ``--method infotaxis`` for another teacher (with its own defaults;
+``--expert-kwargs JSON`` sets its arguments).
 
-It builds the model of ``--config`` (or loads ``--init``), then runs :func:`sb3_plume.experiments.dagger.dagger` in
+It builds the model of ``--config`` (or loads ``--init``), then runs :func:`sb3_plume.imitation.dagger.dagger` in
 the training env of that config (its env settings; turbulence drawn per episode from ``--zeta-range``;
 ``--random-source`` also draws the source, which the navigator never reads; ``--wind-angle-range`` turns the mean
 wind by an angle drawn per episode, degrees; ``--max-episode-seconds`` replaces the config's time limit of the
 rollouts; ``--expert-kwargs`` is a JSON object of navigator constructor arguments, angles in radians). It writes
 OUT/model.zip, OUT/round<i>.zip after every round and OUT/dagger.json (settings, per-round log, wall time, and the
-command with every option spelled out). Evaluate with ``sb3_plume evaluate --method rtd3 --model OUT/model.zip``;
-export weights-only with ``python scripts/export_pretrained.py``.
-
-``--polish-steps N`` ends DAgger with N more fitting steps on the whole aggregated dataset at ``--polish-lr``
-(OUT/polish.zip). ``--wall-weight W`` weights the fit's steps within ``--wall-distance`` m of a wall W times;
-``--exit-weight W`` the last ``--exit-window`` steps of every rollout that left the area
-(:func:`~sb3_plume.experiments.dagger.wall_step_weight`, :func:`~sb3_plume.experiments.dagger.exit_reweight`).
-``--self-imitation-rounds R`` follows DAgger with R rounds of
-:func:`sb3_plume.experiments.self_imitation.self_imitation` (OUT/self<r>.zip); ``--no-dagger`` skips DAgger (with
-``--init``, to continue a DAgger model). ``scripts/dagger_navigator.py`` is the same job with the defaults of the
-earlier sessions' probes (every recorded command of ``results/dagger`` still means what it meant).
+command with every option spelled out). ``--exit-weight W`` weights the last ``--exit-window`` steps of every
+rollout that left the area W times (:func:`~sb3_plume.imitation.dagger.exit_reweight`). Evaluate with
+``sb3_plume evaluate --method dagger --model OUT/model.zip``; export weights-only with ``sb3_plume export``.
+``scripts/dagger_navigator.py`` is the same job with the defaults of the earlier imitation experiments (every
+recorded command of ``results/experiments/imitation`` still means what it meant).
 """
 
 from __future__ import annotations
@@ -41,11 +37,11 @@ from sb3_plume.experiments.settings import CONFIG_DIR
 #: The shipped agent's teacher: surge-cast's arguments in the recipe (``--expert-kwargs '{}'`` for its spec defaults).
 SHIPPED_TEACHER_KWARGS = ('{"wall_margin": 6, "lost_time": 3, "overshoot_cast": 0.35, "first_cast_upwind": 0.5, '
                           '"max_casts": 8}')
-#: The shipped agent's recipe (``pretrained/rtd3_plume``, session 11): the defaults of ``sb3_plume dagger``.
+#: The shipped imitation agent's recipe (``pretrained/rtd3_dagger_plume``): the defaults of ``sb3_plume dagger``.
 SHIPPED_RECIPE: dict[str, Any] = {
     "method": "surge-cast",
     "expert_kwargs": None,  # surge-cast: SHIPPED_TEACHER_KWARGS; another teacher: its own defaults
-    "config": Path("zoo_configs/probes/rtd3_recipe_position_logdelta.yml"),
+    "config": Path("zoo_configs/rtd3_dagger.yml"),
     "zeta_range": (2.0, 7.0),
     "random_source": True,
     "max_episode_seconds": 400.0,
@@ -55,7 +51,7 @@ SHIPPED_RECIPE: dict[str, Any] = {
     "exit_weight": 10.0,
     "exit_window": 30,
 }
-#: The defaults of ``scripts/dagger_navigator.py``, which the earlier probes' recorded commands rely on.
+#: The defaults of ``scripts/dagger_navigator.py``, which the earlier experiments' recorded commands rely on.
 PROBE_DEFAULTS: dict[str, Any] = {
     "method": "surge-cast",
     "expert_kwargs": None,
@@ -69,8 +65,6 @@ PROBE_DEFAULTS: dict[str, Any] = {
     "exit_weight": 1.0,
     "exit_window": 30,
 }
-#: Second word of the polish fit's seed, [seed, POLISH_STREAM].
-POLISH_STREAM = 7
 
 
 def add_arguments(parser: argparse.ArgumentParser, defaults: dict[str, Any]) -> None:
@@ -102,19 +96,9 @@ def add_arguments(parser: argparse.ArgumentParser, defaults: dict[str, Any]) -> 
     parser.add_argument("--batch-size", type=int, default=32, help="episodes per fitting step")
     parser.add_argument("--expert-decay", type=float, default=0.5, help="DAgger's beta falls by this factor a round")
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--polish-steps", type=int, default=0, help="fitting steps on the whole dataset after DAgger")
-    parser.add_argument("--polish-lr", type=float, default=1e-4, help="their learning rate")
-    parser.add_argument("--wall-weight", type=float, default=1.0, metavar="W",
-                        help="weight in the fit of the steps within --wall-distance of a wall (1: none)")
-    parser.add_argument("--wall-distance", type=float, default=10.0, metavar="D", help="m")
     parser.add_argument("--exit-weight", type=float, default=defaults["exit_weight"], metavar="W",
                         help="weight of the last --exit-window steps of rollouts that left the area (1: unweighted)")
     parser.add_argument("--exit-window", type=int, default=defaults["exit_window"], metavar="K", help="steps")
-    parser.add_argument("--no-dagger", action="store_true", help="skip DAgger (continue an --init model)")
-    parser.add_argument("--self-imitation-rounds", type=int, default=0)
-    parser.add_argument("--candidates", type=int, default=4)
-    parser.add_argument("--noise-std", type=float, default=0.3)
-    parser.add_argument("--min-gain", type=int, default=5)
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -161,22 +145,6 @@ def resolve_config(path: Path) -> Path:
 
 def check_arguments(args: argparse.Namespace) -> None:
     """Refuse bad values before anything is built: a ``ValueError`` naming the option, its value and the range."""
-    if args.no_dagger and args.init is None:
-        raise ValueError("--no-dagger needs --init MODEL.zip (there is nothing to continue otherwise)")
-    if args.no_dagger and not args.self_imitation_rounds:
-        raise ValueError("--no-dagger without --self-imitation-rounds R would train nothing")
-    if args.polish_steps < 0:
-        raise ValueError(f"--polish-steps {args.polish_steps}: must be >= 0")
-    if args.polish_steps and args.no_dagger:
-        raise ValueError("--polish-steps fits the DAgger dataset, which --no-dagger does not collect")
-    if not (args.polish_lr > 0 and math.isfinite(args.polish_lr)):
-        raise ValueError(f"--polish-lr {args.polish_lr}: must be a positive learning rate, e.g. 1e-4")
-    if args.self_imitation_rounds < 0:
-        raise ValueError(f"--self-imitation-rounds {args.self_imitation_rounds}: must be >= 0")
-    if not (math.isfinite(args.wall_weight) and args.wall_weight > 0):
-        raise ValueError(f"--wall-weight {args.wall_weight}: must be a positive weight, e.g. 4 (1 = unweighted)")
-    if not (math.isfinite(args.wall_distance) and args.wall_distance > 0):
-        raise ValueError(f"--wall-distance {args.wall_distance}: must be a positive distance in m, e.g. 10")
     if not (math.isfinite(args.exit_weight) and args.exit_weight > 0):
         raise ValueError(f"--exit-weight {args.exit_weight}: must be a positive weight, e.g. 10 (1 = unweighted)")
     if not 1 <= args.exit_window <= 10**6:
@@ -197,11 +165,10 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
     import torch
 
     from sb3_plume.envs.task import observation_env_kwargs
-    from sb3_plume.experiments.dagger import DaggerSettings
     from sb3_plume.experiments.policies import NavigatorPolicy, build_navigator, load_model, navigator_arguments
-    from sb3_plume.experiments.self_imitation import SelfImitationSettings
     from sb3_plume.experiments.settings import load_hyperparams
     from sb3_plume.experiments.training import build_model, make_training_env, split_hyperparams
+    from sb3_plume.imitation.dagger import DaggerSettings
 
     check_arguments(args)
     try:  # before anything is built: an unwritable place fails now, in one line
@@ -211,11 +178,6 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
     torch.set_num_threads(1)
     settings = DaggerSettings(args.iterations, args.episodes, args.steps, args.batch_size, args.expert_decay)
     settings.validate()
-    self_settings = None
-    if args.self_imitation_rounds:
-        self_settings = SelfImitationSettings(args.self_imitation_rounds, args.episodes, args.candidates,
-                                              args.noise_std, args.min_gain, args.steps, args.batch_size)
-        self_settings.validate()
     expert_kwargs = {} if args.expert_kwargs is None else navigator_arguments(args.expert_kwargs, "--expert-kwargs",
                                                                                args.method)
     expert = NavigatorPolicy(build_navigator(args.method, **expert_kwargs))
@@ -239,66 +201,39 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
                          f"{observation}")
     model.observation_env_kwargs = observation  # saved with the model: evaluation rebuilds this observation
     return {"args": args, "model": model, "expert": expert, "expert_kwargs": expert_kwargs, "env_kwargs": env_kwargs,
-            "settings": settings, "self_settings": self_settings}
+            "settings": settings}
 
 
 def train(job: dict[str, Any], command: str) -> int:
-    """Run DAgger (and what follows it) on a :func:`prepare`'d job (prepare made OUT); write the models and
-    OUT/dagger.json."""
+    """Run DAgger on a :func:`prepare`'d job (prepare made OUT); write the models and OUT/dagger.json."""
     import gymnasium as gym
-    import numpy as np
 
     from sb3_plume.envs import PLUME_TRACKING_ID
-    from sb3_plume.experiments.dagger import dagger, exit_reweight, fit_actor, wall_step_weight
-    from sb3_plume.experiments.self_imitation import self_imitation
+    from sb3_plume.imitation.dagger import dagger, exit_reweight
 
-    args, model, env_kwargs = job["args"], job["model"], job["env_kwargs"]
-    settings, self_settings = job["settings"], job["self_settings"]
+    args, model, env_kwargs, settings = job["args"], job["model"], job["env_kwargs"], job["settings"]
     started = time.perf_counter()
     rounds: list[dict[str, Any]] = []
-    self_rounds: list[dict[str, Any]] = []
-    polish = None
 
-    def logger(stem):
-        def log(entry):
-            entry["wall_s"] = round(time.perf_counter() - started, 1)
-            (rounds if stem == "round" else self_rounds).append(entry)
-            model.save(args.out / f"{stem}{entry['round']}.zip")
-            print(json.dumps(entry), flush=True)
-        return log
+    def log(entry):
+        entry["wall_s"] = round(time.perf_counter() - started, 1)
+        rounds.append(entry)
+        model.save(args.out / f"round{entry['round']}.zip")
+        print(json.dumps(entry), flush=True)
 
     make_env = lambda: gym.make(PLUME_TRACKING_ID, **env_kwargs)  # noqa: E731
-    step_weight = reweight = None
-    probe_env = make_env()
-    plume_config = probe_env.unwrapped.task.plume_config
-    probe_env.close()
-    if args.wall_weight != 1.0:
-        step_weight = wall_step_weight(plume_config, args.wall_weight, args.wall_distance)
+    reweight = None
     if args.exit_weight != 1.0:
-        reweight = exit_reweight(plume_config, args.exit_weight, args.exit_window)
-    if not args.no_dagger:
-        dataset = dagger(model, job["expert"], make_env, settings, args.seed, logger("round"),
-                         step_weight=step_weight, reweight=reweight)
-        if args.polish_steps and dataset:
-            # After the rounds, on a stream of its own: the DAgger generator (and anything after) is left untouched.
-            loss = fit_actor(model, dataset, args.polish_steps, args.batch_size,
-                             np.random.default_rng([args.seed, POLISH_STREAM]), learning_rate=args.polish_lr)
-            polish = {"steps": args.polish_steps, "learning_rate": args.polish_lr, "dataset_episodes": len(dataset),
-                      "loss": loss, "wall_s": round(time.perf_counter() - started, 1)}
-            model.save(args.out / "polish.zip")
-            print(json.dumps({"polish": polish}), flush=True)
-    if self_settings is not None:
-        self_imitation(model, job["expert"], make_env, self_settings, args.seed, logger("self"))
+        probe_env = make_env()
+        reweight = exit_reweight(probe_env.unwrapped.task.plume_config, args.exit_weight, args.exit_window)
+        probe_env.close()
+    dagger(model, job["expert"], make_env, settings, args.seed, log, reweight=reweight)
     model.save(args.out / "model.zip")
     record = {"command": command, "method": args.method, "expert_kwargs": job["expert_kwargs"],
               "config": str(args.config), "init": None if args.init is None else str(args.init),
               "env_kwargs": {k: list(v) if isinstance(v, tuple) else v for k, v in env_kwargs.items()},
-              "settings": None if args.no_dagger else vars(settings), "seed": args.seed, "rounds": rounds,
-              "polish": polish,
-              "wall_weight": None if step_weight is None else {"weight": args.wall_weight,
-                                                               "distance_m": args.wall_distance},
+              "settings": vars(settings), "seed": args.seed, "rounds": rounds,
               "exit_weight": None if reweight is None else {"weight": args.exit_weight, "window": args.exit_window},
-              "self_imitation": None if self_settings is None else vars(self_settings), "self_rounds": self_rounds,
               "wall_s": round(time.perf_counter() - started, 1)}
     (args.out / "dagger.json").write_text(json.dumps(record, indent=1) + "\n")
     return 0

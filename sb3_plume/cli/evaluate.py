@@ -24,10 +24,13 @@ from sb3_plume.experiments.policies import METHODS, MODEL_METHODS, PolicySpec
 
 def add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
     """The method and protocol options shared by ``evaluate`` and ``plot trajectories``."""
-    parser.add_argument("--method", required=True, metavar="METHOD", help=f"one of: {', '.join(METHODS)}")
+    parser.add_argument("--method", required=True, metavar="METHOD",
+                        help=f"one of: {', '.join(METHODS)} (rtd3: RecurrentTD3 trained by RL; dagger: its LSTM "
+                             "actor taught by DAgger from surge-cast, no RL)")
     parser.add_argument("--model", default=None, metavar="PATH",
-                        help="saved model (.zip), export directory or pretrained:NAME, for rtd3, td3, rdpg, "
-                             "ppo_lstm (default: the shipped agent of the method, if one ships)")
+                        help=f"saved model (.zip), export directory or pretrained:NAME, for {', '.join(MODEL_METHODS)} "
+                             "(default: the shipped agent of the method: rtd3 -> pretrained:rtd3_plume, dagger -> "
+                             "pretrained:rtd3_dagger_plume, td3, rdpg)")
     parser.add_argument("--zeta", type=float, default=2.0, help="turbulence (default 2)")
     parser.add_argument("--start", type=float, nargs=2, default=TABLE_START, metavar=("X", "Y"),
                         help="start position in m (default 80 -40)")

@@ -7,17 +7,27 @@ import shlex
 import sys
 from pathlib import Path
 
+#: Learned methods that take a model (``--rtd3 PATH`` ...); each defaults to its shipped agent.
+LEARNED = ("rtd3", "dagger", "td3", "rdpg")
+#: The rows of ``sb3_plume tables`` with no arguments: the paper's five methods, the two strongest hand-coded
+#: ones, the imitation agent and (added with it) its teacher, so that imitation is never read as RL.
+DEFAULT_METHODS = ("moth", "bayesian", "surge-cast", "infotaxis", "td3", "rdpg", "rtd3", "dagger")
+#: Label of the teacher's row that follows the ``dagger`` row.
+TEACHER_LABEL = "Surge-cast as tuned for teaching (the DAgger agent's teacher)"
+
 
 def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "tables", help="regenerate Tables I-II (zeta = 2 and 5) for baselines and trained models",
         description=__doc__.splitlines()[0],
     )
-    for method in ("rtd3", "td3", "rdpg"):
+    for method in LEARNED:
         parser.add_argument(f"--{method}", metavar="PATH",
-                            help=f"saved {method} model (.zip, export folder or pretrained:NAME)")
-    parser.add_argument("--methods", nargs="*", default=["moth", "bayesian", "td3", "rdpg", "rtd3"],
-                        help="methods to include (default: the paper's five; none: only --extra and --runs rows)")
+                            help=f"saved {method} model (.zip, export folder or pretrained:NAME; default: the "
+                                 "shipped agent)")
+    parser.add_argument("--methods", nargs="*", default=list(DEFAULT_METHODS),
+                        help="methods to include (default: the paper's five, surge-cast, infotaxis, the DAgger "
+                             "agent and its teacher; none: only --extra and --runs rows)")
     parser.add_argument("--extra", action="append", default=[], metavar="LABEL=METHOD:PATH[,PATH...]",
                         help="an extra row: a method with one model, or several (seeds: mean ± std over them); "
                              "for a hand-coded method LABEL=METHOD:{JSON arguments}, e.g. "
@@ -62,12 +72,16 @@ def run(args: argparse.Namespace) -> int:
         check_kept_protocol(kept, tuple(args.zetas), args.episodes, args.seed)
     except (ValueError, OSError) as exc:
         raise SystemExit(f"sb3_plume tables: {exc}") from None
-    models = {m: getattr(args, m) for m in ("rtd3", "td3", "rdpg") if getattr(args, m)}
-    for method in ("rtd3", "td3", "rdpg"):  # learned methods without --PATH use their shipped agent, if any
+    models = {m: getattr(args, m) for m in LEARNED if getattr(args, m)}
+    for method in LEARNED:  # learned methods without --PATH use their shipped agent, if any
         shipped = pretrained.default_for(method)
         if method in args.methods and method not in models and shipped:
             models[method] = shipped
     extras = [ExtraRow.parse(text) for text in args.extra] + [row for folder in args.runs for row in runs_rows(folder)]
+    if "dagger" in args.methods:  # an imitation row is shown beside the navigator it copies
+        from sb3_plume.cli.dagger import SHIPPED_TEACHER_KWARGS
+
+        extras.insert(0, ExtraRow(TEACHER_LABEL, "surge-cast", [SHIPPED_TEACHER_KWARGS]))
     for row in extras:
         for path in row.models:
             PolicySpec(row.method, model_path=path).validate()

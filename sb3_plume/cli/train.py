@@ -25,8 +25,9 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help=f"curriculum stage ({stages}) or all")
     parser.add_argument("--config", type=Path, default=None,
                         help="rl-zoo3 style hyperparameter YAML; None: zoo_configs/<algo>.yml")
-    parser.add_argument("--episodes", type=stage_episodes, default=DEFAULTS.episodes,
-                        help="episodes per stage: one number, or four comma-separated ones (stages 1-4)")
+    parser.add_argument("--episodes", type=stage_episodes, default=None,
+                        help="episodes per stage: one number, or four comma-separated ones (stages 1-4); None: the "
+                             "config's curriculum.episodes, else the paper's 10000")
     parser.add_argument("--warmup-fraction", type=float, default=DEFAULTS.warmup_fraction,
                         help="share of each stage's episodes with uniformly random actions and no updates")
     parser.add_argument("--output", type=Path, default=None, help="run folder; None: runs/<algo>_seed<seed>")
@@ -37,7 +38,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
                         help="episodes between checkpoints (0: none)")
     parser.add_argument("--snapshot-every", type=int, default=DEFAULTS.snapshot_every,
                         help="keep the model every this many episodes in stage<k>/snapshots/ (0: never), to "
-                             "choose among them afterwards, e.g. with scripts/validate_agents.py")
+                             "choose among them afterwards, e.g. with sb3_plume validate")
     parser.add_argument("--eval-every", type=int, default=DEFAULTS.eval_every,
                         help="episodes between evaluations on the Table protocol (0: none)")
     parser.add_argument("--eval-episodes", type=int, default=DEFAULTS.eval_episodes,

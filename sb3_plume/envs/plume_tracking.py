@@ -103,14 +103,21 @@ class PlumeTrackingEnv(gym.Env):
     ``position`` (m), ``heading`` (rad), ``wind`` (measured, m/s), ``concentration`` (sensor reading,
     molecules/cm^3), ``detected``, ``time`` (s since the start, pre-search included),
     ``time_since_detection`` (s, inf before any), ``presearch_seconds``, ``distance_to_source`` (m),
-    ``source`` (m; for evaluation, not for navigators), ``zeta``, ``is_success``.
+    ``source`` (m; for evaluation, not for navigators), ``zeta``, ``is_success``, ``presearch_skipped`` (episodes a
+    reset skipped because their pre-search had ended them, with ``skip_ended_presearch``), and
+    ``privileged_state``: a float32 vector of what decides the return but is hidden from the observation, for an
+    asymmetric critic in training (never for a policy): the source relative to the robot, the robot's position,
+    the time left, zeta and the distance to the nearest wall, each dimensionless
+    (:data:`sb3_plume.envs.task.PRIVILEGED_STATE_NAMES` defines them).
 
     ## Version History
 
     - v0: initial version (F02 model, coloured boundary noise with gain 0.2 zeta^1.5, threshold 100).
       Later additions are opt-in keywords whose defaults keep v0's behaviour: ``detection_reward``
       (default 1, the paper), ``random_source`` (default False), ``distance_shaping`` (default 0) and
-      ``observe_position`` (default False), ``delta_encoding`` (default ``"linear"``).
+      ``observe_position`` (default False), ``delta_encoding`` (default ``"linear"``), ``replay_zetas`` (default
+      none), ``skip_ended_presearch`` (default False). With ``timeout_is_terminal=False`` a timeout is a plain
+      truncation (no -100), so that bootstrapping learners are not charged twice.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -166,7 +173,7 @@ class PlumeTrackingEnv(gym.Env):
 
         Takes effect at once in the running plume; the next ``reset`` starts a plume at the new value.
         """
-        self.task.sim.configure([0], zeta=float(zeta))
+        self.task.set_zeta([0], float(zeta))
 
     # ------------------------------------------------------------------ Gymnasium API
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):

@@ -24,6 +24,17 @@ REWARD_FOUND = 100.0
 REWARD_FAILURE = -100.0
 
 RESET_OPTION_KEYS = frozenset({"start", "source", "heading"})
+#: Components of ``info["privileged_state"]``: what decides the return but is hidden from the observation. For an
+#: asymmetric critic (the actor never reads it). All dimensionless:
+#: source_dx, source_dy: source minus robot position over the area's half width / half height (about [-2, 2]);
+#: x, y: the robot's position scaled to [-1, 1] across the area; time_left: (T - t) / T in [0, 1], T the episode's
+#: time limit and t the time since the start (pre-search included); zeta: the plume's turbulence over ZETA_MAX;
+#: wall_distance: distance to the nearest wall over half the area's shorter side, in [0, 1].
+PRIVILEGED_STATE_NAMES = ("source_dx", "source_dy", "x", "y", "time_left", "zeta", "wall_distance")
+#: Sign of each component under the reflection y -> -y (for mirror augmentation of replayed sequences).
+PRIVILEGED_STATE_MIRROR = (1.0, -1.0, 1.0, -1.0, 1.0, 1.0, 1.0)
+#: A reset that skips this many ended pre-searches in a row gives up (the episodes are too short to act in).
+MAX_SKIPPED_EPISODES = 1000
 #: Observation size with ``observe_position`` (eq. 2's five components and the scaled position).
 OBSERVATION_SIZE_WITH_POSITION = 7
 #: How delta (the time since the last detection) can be reported: see ``TaskConfig.delta_encoding``.
@@ -50,7 +61,8 @@ class TaskConfig:
     :param max_episode_seconds: time limit T (s): 200 in training, 400 in the paper's tests
     :param threshold: detection threshold tau on the sensor reading (molecules/cm^3)
     :param timeout_is_terminal: True (the paper): the time limit is a failure, ``terminated=True`` and
-        -100; False (Gymnasium): ``truncated=True`` and -100
+        -100; False (Gymnasium's time limit): ``truncated=True`` with the step's usual reward, so a learner that
+        bootstraps through the truncation is not also charged the failure
     :param zigzag_presearch: drive the robot with the zigzag until the first detection inside ``reset``
         (the paper's protocol); the agent acts from the first detection on
     :param delta_max: the non-detection period delta is reported as min(delta, delta_max) / delta_max;
@@ -89,6 +101,14 @@ class TaskConfig:
     :param wind_angle_range: None (the configured mean wind), or (low, high) in degrees: at every reset turn
         the configured mean wind U0 by an angle drawn uniformly in [low, high] (counter-clockwise positive),
         keeping its speed (m/s)
+    :param replay_zetas: turbulences of earlier curriculum stages; with probability ``replay_zeta_probability``
+        a reset draws its zeta uniformly among them instead of the configured one (so a curriculum keeps
+        practising what it learnt first). Empty (default): always the configured zeta
+    :param replay_zeta_probability: that probability, in [0, 1]
+    :param skip_ended_presearch: training: a reset whose zigzag pre-search already ended the episode (it reached
+        the source, or ran out of time) starts the next episode instead, so the agent never takes a step in an
+        episode that is over (the evaluation scores such trials at reset). ``info["presearch_skipped"]`` counts
+        the episodes a reset skipped. False (default, the evaluation's env): the episode is handed over as it is
     """
 
     speed: float = 1.0
@@ -115,10 +135,13 @@ class TaskConfig:
     source_margin: float = 5.0
     zeta_range: tuple[float, float] | None = None
     wind_angle_range: tuple[float, float] | None = None
+    replay_zetas: tuple[float, ...] = ()
+    replay_zeta_probability: float = 0.0
+    skip_ended_presearch: bool = False
 
     def __post_init__(self) -> None:
         # YAML and the command line give lists; keep the frozen config hashable and printable as tuples.
-        for name in ("zeta_range", "wind_angle_range"):
+        for name in ("zeta_range", "wind_angle_range", "replay_zetas"):
             value = getattr(self, name)
             if value is not None and not isinstance(value, tuple):
                 object.__setattr__(self, name, tuple(float(v) for v in value))
@@ -161,6 +184,14 @@ class TaskConfig:
                 raise ValueError(f"{name}={value!r} must be None or (low, high) with {low} <= low <= high <= {high}")
         if self.zeta_range is not None:
             plume.replace(zeta=float(self.zeta_range[1]))  # the wind scheme stays stable at the largest zeta
+        if not all(math.isfinite(z) and 0.0 <= z <= ZETA_MAX for z in self.replay_zetas):
+            raise ValueError(f"replay_zetas={list(self.replay_zetas)!r} must be turbulences in [0, {ZETA_MAX}]")
+        if not (math.isfinite(self.replay_zeta_probability) and 0.0 <= self.replay_zeta_probability <= 1.0):
+            raise ValueError(f"replay_zeta_probability={self.replay_zeta_probability!r} must be in [0, 1]")
+        if self.replay_zeta_probability > 0 and not self.replay_zetas:
+            raise ValueError(f"replay_zeta_probability={self.replay_zeta_probability!r} needs replay_zetas")
+        for zeta in self.replay_zetas:
+            plume.replace(zeta=float(zeta))  # each must keep the wind scheme stable
         ratio = self.step_seconds / plume.filament_dt
         if abs(ratio - round(ratio)) > 1e-6:
             raise ValueError(
@@ -202,6 +233,9 @@ class PlumeTask:
         self.wind = np.zeros((n, 2))
         self.measured_wind = np.zeros((n, 2))
         self.presearch_seconds = np.zeros(n)
+        self.presearch_skipped = np.zeros(n, dtype=np.int64)
+        # The configured turbulence of each robot (set_zeta changes it), which replay_zetas draws stand in for.
+        self.stage_zeta = np.full(n, float(plume.zeta))
         self.trajectories: list[list[tuple[float, float]]] = [[] for _ in range(n)]
         self._rngs: list[np.random.Generator] = [np.random.default_rng() for _ in range(n)]
         self._zigzag = ZigzagNavigator(plume.x_range, plume.y_range)
@@ -212,14 +246,39 @@ class PlumeTask:
     def reset(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None = None) -> None:
         """Start a new episode for robot ``i`` with randomness from ``rng`` (the env's ``np_random``).
 
-        ``options`` may hold ``start`` (x, y) m, ``source`` (x, y) m and ``heading`` (rad).
+        ``options`` may hold ``start`` (x, y) m, ``source`` (x, y) m and ``heading`` (rad). With
+        ``skip_ended_presearch`` an episode that the pre-search already ended is replaced by the next draw from
+        ``rng`` (counted in ``presearch_skipped``).
         """
         options = dict(options or {})
         unknown = set(options) - RESET_OPTION_KEYS
         if unknown:
             raise ValueError(f"unknown reset options {sorted(unknown)!r}; accepted: {sorted(RESET_OPTION_KEYS)!r}")
-        cfg, task = self.plume_config, self.task
         self._rngs[i] = rng
+        self.presearch_skipped[i] = 0
+        while True:
+            self._start_episode(i, rng, options)
+            if not (self.task.skip_ended_presearch and self.presearch_ended(i)):
+                return
+            self.presearch_skipped[i] += 1
+            if self.presearch_skipped[i] >= MAX_SKIPPED_EPISODES:
+                raise ValueError(
+                    f"{MAX_SKIPPED_EPISODES} episodes in a row ended in the zigzag pre-search (max_episode_seconds="
+                    f"{self.task.max_episode_seconds!r} s): lengthen the episodes or turn skip_ended_presearch off")
+
+    def set_zeta(self, ids: list[int], zeta: float) -> None:
+        """Configure the turbulence of robots ``ids`` (a curriculum stage): at once in the running plumes, and as
+        the zeta their later resets start from."""
+        self.stage_zeta[ids] = float(zeta)
+        self.sim.configure(list(ids), zeta=float(zeta))
+
+    def presearch_ended(self, i: int) -> bool:
+        """Whether robot ``i``'s pre-search ended its episode: at the source, or out of time."""
+        ids = np.array([i])
+        return bool(self._at_source(ids)[0]) or self.time[i] >= self.task.max_episode_seconds - 1e-9
+
+    def _start_episode(self, i: int, rng: np.random.Generator, options: dict[str, Any]) -> None:
+        cfg, task = self.plume_config, self.task
         self._randomize_plume(i, rng)
         if options.get("source") is not None:
             self.sim.configure([i], source=tuple(options["source"]))
@@ -254,6 +313,11 @@ class PlumeTask:
         task = self.task
         if task.zeta_range is not None:
             self.sim.configure([i], zeta=float(rng.uniform(*task.zeta_range)))
+        elif task.replay_zeta_probability > 0:
+            # The draws happen only with replay on, so other settings keep their random stream.
+            replay = rng.random() < task.replay_zeta_probability
+            zeta = float(rng.choice(task.replay_zetas)) if replay else float(self.stage_zeta[i])
+            self.sim.configure([i], zeta=zeta)
         if task.wind_angle_range is not None:
             angle = math.radians(rng.uniform(*task.wind_angle_range))
             ux, uy = self.plume_config.mean_wind
@@ -303,7 +367,9 @@ class PlumeTask:
         timeout = (self.time[ids] >= self.task.max_episode_seconds - 1e-9) & ~found & ~outside
         reward = np.where(self.detected[ids], self.task.detection_reward, 0.0)
         reward = np.where(found, REWARD_FOUND, reward)
-        reward = np.where(outside | timeout, REWARD_FAILURE, reward)
+        # A timeout is a failure only when it ends the episode; a truncation bootstraps, so it pays nothing extra.
+        failure = outside | timeout if self.task.timeout_is_terminal else outside
+        reward = np.where(failure, REWARD_FAILURE, reward)
         if self.task.timeout_is_terminal:
             terminated, truncated = found | outside | timeout, np.zeros(ids.size, dtype=bool)
         else:
@@ -380,8 +446,23 @@ class PlumeTask:
                         np.clip((self.y[ids] - 0.5 * (y0 + y1)) / (0.5 * (y1 - y0)), -1.0, 1.0)]
         return np.stack(columns, axis=1).astype(np.float32)
 
+    def privileged_state(self, i: int) -> np.ndarray:
+        """Robot ``i``'s :data:`PRIVILEGED_STATE_NAMES`, float32: for a critic in simulation, never for a policy."""
+        (x0, x1), (y0, y1) = self.plume_config.x_range, self.plume_config.y_range
+        half_w, half_h = 0.5 * (x1 - x0), 0.5 * (y1 - y0)
+        x, y = self.x[i], self.y[i]
+        source = self.sim.source[i]
+        wall = min(x - x0, x1 - x, y - y0, y1 - y) / min(half_w, half_h)
+        limit = self.task.max_episode_seconds
+        return np.array([(source[0] - x) / half_w, (source[1] - y) / half_h,
+                         np.clip((x - 0.5 * (x0 + x1)) / half_w, -1.0, 1.0),
+                         np.clip((y - 0.5 * (y0 + y1)) / half_h, -1.0, 1.0),
+                         np.clip((limit - self.time[i]) / limit, 0.0, 1.0),
+                         self.sim.configs[i].zeta / ZETA_MAX, np.clip(wall, 0.0, 1.0)], dtype=np.float32)
+
     def info(self, i: int) -> dict[str, Any]:
-        """What the baselines and the evaluation need; navigators must not read ``source``."""
+        """What the baselines and the evaluation need; navigators must not read ``source`` nor
+        ``privileged_state``."""
         return {
             "position": np.array([self.x[i], self.y[i]]),
             "heading": float(self.heading[i]),
@@ -391,7 +472,9 @@ class PlumeTask:
             "time": float(self.time[i]),
             "time_since_detection": float(self.time_since_detection(np.array([i]))[0]),
             "presearch_seconds": float(self.presearch_seconds[i]),
+            "presearch_skipped": int(self.presearch_skipped[i]),
             "source": self.sim.source[i].copy(),
             "distance_to_source": float(np.hypot(self.x[i] - self.sim.source[i, 0], self.y[i] - self.sim.source[i, 1])),
             "zeta": float(self.sim.configs[i].zeta),
+            "privileged_state": self.privileged_state(i),
         }

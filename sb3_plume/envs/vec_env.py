@@ -58,6 +58,7 @@ class PlumeTrackingVecEnv(VecEnv):
             if self._seeds[i] is not None:
                 self._rngs[i] = np.random.default_rng(self._seeds[i])
             self.task.reset(i, self._episode_rng(i), self._options[i] or None)
+            self.reset_infos[i] = self.task.info(i)
         self._reset_seeds()
         self._reset_options()
         return self.task.observation()
@@ -77,6 +78,7 @@ class PlumeTrackingVecEnv(VecEnv):
             if dones[i]:
                 info["terminal_observation"] = obs[i].copy()
                 self.task.reset(i, self._episode_rng(i))
+                self.reset_infos[i] = self.task.info(i)  # the next episode's first info, as DummyVecEnv keeps it
                 obs[i] = self.task.observation(np.array([i]))[0]
             infos.append(info)
         return obs, reward.astype(np.float32), dones, infos
@@ -93,7 +95,7 @@ class PlumeTrackingVecEnv(VecEnv):
 
     def set_zeta(self, zeta: float, indices: VecEnvIndices = None) -> None:
         """Change the turbulence of the plumes ``indices`` (default all)."""
-        self.task.sim.configure(list(self._get_indices(indices)), zeta=float(zeta))
+        self.task.set_zeta(list(self._get_indices(indices)), float(zeta))
 
     def env_method(self, method_name: str, *method_args, indices: VecEnvIndices = None, **method_kwargs) -> list[Any]:
         if method_name != "set_zeta":

@@ -48,11 +48,15 @@ class CurriculumStageCallback(BaseCallback):
     :param stage_episodes: episodes of this stage already done (when resuming)
     :param episodes_log: their records (when resuming): dicts with ``success``, ``time`` (s), ``reward``
     :param progress: show a tqdm progress bar
+    :param warmup_with_policy: the warm-up episodes are acted by the model's policy with its exploration noise
+        instead of uniformly at random (still without updates); needs a model with ``warmup_acts_with_policy``
     """
 
     def __init__(self, stage: int, zeta: float, episodes: int, warmup_episodes: int = 0, stage_episodes: int = 0,
-                 episodes_log: list[dict[str, Any]] | None = None, progress: bool = True, verbose: int = 0) -> None:
+                 episodes_log: list[dict[str, Any]] | None = None, progress: bool = True, verbose: int = 0,
+                 warmup_with_policy: bool = False) -> None:
         super().__init__(verbose)
+        self.warmup_with_policy = warmup_with_policy
         self.stage, self.zeta, self.episodes, self.warmup_episodes = stage, float(zeta), episodes, warmup_episodes
         self.stage_episodes = stage_episodes
         self.episodes_log: list[dict[str, Any]] = list(episodes_log or [])
@@ -67,6 +71,10 @@ class CurriculumStageCallback(BaseCallback):
     def _apply_warmup(self) -> None:
         if isinstance(self.model, OffPolicyAlgorithm):
             self.model.learning_starts = NEVER if self.in_warmup else 0
+        if self.warmup_with_policy:
+            if not hasattr(self.model, "warmup_acts_with_policy"):
+                raise ValueError(f"a policy warm-up needs RecurrentTD3 or RDPG, not {type(self.model).__name__}")
+            self.model.warmup_acts_with_policy = self.in_warmup
 
     # ------------------------------------------------------------------ SB3 hooks
     def _on_training_start(self) -> None:
@@ -94,6 +102,8 @@ class CurriculumStageCallback(BaseCallback):
                                       "time": float(info.get("time", math.nan)),
                                       "reward": float(episode.get("r", math.nan)),
                                       "length": int(episode.get("l", 0)),
+                                      # Episodes the reset before this one skipped (their pre-search ended them).
+                                      "presearch_skipped": int(info.get("presearch_skipped", 0)),
                                       # Seconds since this invocation started the stage (not across a resume).
                                       "wall": round(time.perf_counter() - self._started, 3)})
             if self.stage_episodes == self.warmup_episodes:
@@ -145,6 +155,7 @@ class CurriculumStageCallback(BaseCallback):
             "mean_search_time_last100": _mean([e["time"] for e in recent if e["success"]]),
             "mean_reward": _mean([e["reward"] for e in log]),
             "mean_reward_last100": _mean([e["reward"] for e in recent]),
+            "presearch_skipped": int(sum(e.get("presearch_skipped", 0) for e in log)),
         }
 
 
@@ -223,7 +234,7 @@ class ModelSnapshotCallback(_EveryEpisodes):
     """Keep the model (no replay buffer) every ``every`` episodes as ``folder/ep<episodes>.zip``.
 
     Checkpoints are overwritten and deleted when the stage ends; snapshots stay, so the policy can be chosen
-    among them afterwards on a validation protocol (``scripts/validate_agents.py``): an off-policy actor's
+    among them afterwards on a validation protocol (``sb3_plume validate``): an off-policy actor's
     quality swings between updates, and the last one is not always the best.
 
     :param folder: where the snapshots go (created on the first one)

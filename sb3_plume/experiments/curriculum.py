@@ -10,9 +10,12 @@ Layout of a run folder (``TrainSettings.output``)::
     tensorboard/stage1/        TensorBoard event files (one folder per stage)
 
 Stage ``k > 1`` builds a fresh model from the config, loads stage ``k - 1``'s weights and optimizer
-states into it (``set_parameters``) and starts with an empty replay buffer: the paper carries the
-network parameters, not the data. Step and episode counters continue, so TensorBoard curves of the
-stages line up one after another. ``init_from`` (``--init-from``) replaces the previous stage's model
+states into it (``set_parameters``) and, as the paper does, starts with an empty replay buffer and random
+warm-up actions: it carries the network parameters, not the data. That forgets the easy turbulence on the way;
+the config's ``curriculum`` section (:class:`~sb3_plume.experiments.settings.CurriculumOptions`) can keep the
+replay buffer across stages (``stage<k>/replay_buffer.pkl``), warm up with the loaded policy, and replay the
+earlier stages' zetas. Step and episode counters continue, so TensorBoard curves of the stages line up one
+after another. ``init_from`` (``--init-from``) replaces the previous stage's model
 for the first stage of a call with any saved weights: fine-tuning a trained or shipped agent on other
 conditions (for example the randomized ``zeta_range`` / ``wind_angle_range`` env keywords).
 
@@ -32,7 +35,7 @@ import os
 import shutil
 import sys
 import time
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 from typing import Any
 
@@ -49,7 +52,7 @@ from sb3_plume.experiments.callbacks import (
     ModelSnapshotCallback,
     TableEvalCallback,
 )
-from sb3_plume.experiments.settings import STAGE_ZETAS, TrainSettings, load_hyperparams
+from sb3_plume.experiments.settings import STAGE_ZETAS, CurriculumOptions, TrainSettings, load_hyperparams
 from sb3_plume.experiments.training import (
     build_model,
     env_episode_counters,
@@ -64,6 +67,8 @@ from sb3_plume.experiments.training import (
     write_json,
 )
 
+#: A stage's replay buffer, saved at its end for the next stage (``curriculum.keep_replay_buffer``).
+REPLAY_BUFFER_FILE = "replay_buffer.pkl"
 #: ``learn`` runs until the stage callback stops it; this bound is never reached.
 UNBOUNDED_STEPS = 2**40
 
@@ -107,7 +112,11 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         raise ValueError(f"stage {stage} in {folder} has an interrupted run ({checkpoint.name}); pass --resume to "
                          f"continue it, or choose another --output")
 
+    options = CurriculumOptions.from_config(hyperparams.get("curriculum"))
     kwargs, env_kwargs, n_envs = split_hyperparams(hyperparams)
+    if stage > 1 and options.replay_earlier_zetas > 0:
+        env_kwargs.update(replay_zetas=list(STAGE_ZETAS[:stage - 1]),
+                          replay_zeta_probability=float(options.replay_earlier_zetas))
     env_kwargs.update(settings.env_overrides)
     folder.mkdir(parents=True, exist_ok=True)
     seed = stage_seed(settings, stage)
@@ -138,6 +147,13 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
             model._episode_num = int(before["total_episodes"])
             state["episodes_before"] = int(before["total_episodes"])
             state["initialized_from"] = str(previous / "model.zip")
+            if options.keep_replay_buffer:
+                kept = previous / REPLAY_BUFFER_FILE
+                if not kept.is_file():
+                    raise FileNotFoundError(f"curriculum.keep_replay_buffer: {kept} does not exist (stage {stage - 1} "
+                                            "was trained without it); retrain that stage with this config")
+                model.load_replay_buffer(str(kept))
+                state["replay_buffer_from"] = str(kept)
         state["initial_parameters"] = parameters_digest(model)
     # Saved with the model, so evaluation and exports rebuild the observation it was trained on.
     model.observation_env_kwargs = observation_env_kwargs(env_kwargs)
@@ -153,7 +169,8 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
                                                            {**env_kwargs, "zeta": zeta}, seed, pretrain=not resumed)
     curriculum = CurriculumStageCallback(stage, zeta, settings.stage_episodes(stage),
                                          settings.warmup_episodes(stage), state.get("stage_episodes", 0),
-                                         state.get("episodes_log"), progress=settings.progress)
+                                         state.get("episodes_log"), progress=settings.progress,
+                                         warmup_with_policy=stage > 1 and options.stage_warmup == "policy")
     eval_zeta = zeta if settings.eval_zeta is None else settings.eval_zeta
     evaluation = TableEvalCallback(curriculum, settings.eval_every, settings.eval_episodes, eval_zeta,
                                    seed=settings.seed,
@@ -187,6 +204,12 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
     tmp_model = folder / "model.tmp.zip"
     model.save(tmp_model)
     os.replace(tmp_model, folder / "model.zip")
+    if options.keep_replay_buffer and stage < len(STAGE_ZETAS):
+        tmp_buffer = folder / "replay_buffer.tmp.pkl"
+        model.save_replay_buffer(tmp_buffer)
+        os.replace(tmp_buffer, folder / REPLAY_BUFFER_FILE)
+    if state.get("replay_buffer_from"):
+        Path(state["replay_buffer_from"]).unlink(missing_ok=True)  # now held by this stage's buffer file
     summary = {
         "stage": stage, "algo": settings.algo, "zeta": zeta, "seed": seed,
         **curriculum.summary(),
@@ -199,6 +222,8 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         "resumed_at": state.get("resumed_at", []),
         "replay_buffer_size": _buffer_size(model),
         "demonstrations": state.get("demonstrations"),
+        "replay_buffer_from": state.get("replay_buffer_from"),
+        "curriculum_options": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(options).items()},
         "env_kwargs": env_kwargs,
     }
     write_json(summary_path, _json_safe(summary))
@@ -216,7 +241,7 @@ def add_stage_demonstrations(model: BaseAlgorithm, config: dict[str, Any], env_k
     The same ``seed`` gives the same episodes, so a resumed stage gets its demonstrations back (and is
     not pretrained again: its checkpoint holds the pretrained weights). Returns the collection statistics.
     """
-    from sb3_plume.experiments.demonstrations import DemonstrationSettings, collect_demonstrations
+    from sb3_plume.imitation.demonstrations import DemonstrationSettings, collect_demonstrations
 
     demo = DemonstrationSettings.from_config(config)
     if not hasattr(model, "add_demonstrations"):
@@ -260,7 +285,7 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
             data, weights, _ = load_from_zip_file(path, device=device)
             observed = data.get("observation_space")
         if observed is not None and observed.shape != model.observation_space.shape:
-            # Name the cause: a 7-value observation is the env's observe_position (e.g. rtd3_plume).
+            # Name the cause: a 7-value observation is the env's observe_position (e.g. rtd3_dagger_plume).
             raise ValueError(f"its observations have shape {observed.shape}, this config's env "
                              f"{model.observation_space.shape} (observe_position adds the robot's x, y)")
         recorded = getattr(source_policy, "observation_env_kwargs", None) if is_export \
@@ -292,6 +317,8 @@ def format_summary(summary: dict[str, Any]) -> str:
     line = (f"stage {summary['stage']} (zeta={summary['zeta']:g}, {summary['algo']}): {summary['episodes']} episodes, "
             f"success {num(summary['success_rate'], '.1%')} (last 100: {num(summary['success_rate_last100'], '.1%')}), "
             f"mean search time {num(summary['mean_search_time'], '.1f')} s, wall {summary['wall_seconds']:.1f} s")
+    if summary.get("presearch_skipped"):
+        line += f"; {summary['presearch_skipped']} episodes skipped (their pre-search ended them)"
     if summary.get("final_eval"):
         ev = summary["final_eval"]
         line += (f"; eval x{ev['episodes']} at zeta={ev['zeta']:g}: success {num(ev['success_rate'], '.0%')}, "
@@ -304,6 +331,8 @@ def run_training(settings: TrainSettings, extra_callbacks: list[BaseCallback] | 
     settings.validate()
     torch.set_num_threads(settings.torch_threads)
     hyperparams = load_hyperparams(settings.config_path(), settings.algo)
+    if settings.episodes is None:  # the config's curriculum gives the budget, else the paper's 10K per stage
+        settings = replace(settings, episodes=CurriculumOptions.from_config(hyperparams.get("curriculum")).episodes)
     out = settings.output_dir()
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "run.json", _json_safe({"settings": asdict(settings), "hyperparams": hyperparams,

@@ -21,8 +21,9 @@ from sb3_plume.envs.task import OBSERVATION_SIZE_WITH_POSITION
 
 #: Hand-coded navigators by CLI name.
 NAVIGATOR_METHODS = ("moth", "surge-cast", "bayesian", "infotaxis", "zigzag")
-#: Trained models by CLI name; they need ``--model``.
-MODEL_METHODS = ("rtd3", "td3", "rdpg", "ppo_lstm")
+#: Trained models by CLI name; they need ``--model`` unless an agent of the method ships. ``dagger`` is a
+#: RecurrentTD3 actor trained by imitation (:mod:`sb3_plume.imitation`), kept apart from the RL-trained ``rtd3``.
+MODEL_METHODS = ("rtd3", "dagger", "td3", "rdpg", "ppo_lstm")
 METHODS = NAVIGATOR_METHODS + MODEL_METHODS
 
 
@@ -58,7 +59,8 @@ class NavigatorPolicy:
 
 def _sensed(info: dict[str, Any]) -> dict[str, Any]:
     """``info`` without what a robot cannot sense, so no navigator can peek at the source."""
-    return {k: v for k, v in info.items() if k not in ("source", "distance_to_source", "is_success")}
+    return {k: v for k, v in info.items()
+            if k not in ("source", "distance_to_source", "is_success", "privileged_state")}
 
 
 class ModelPolicy:

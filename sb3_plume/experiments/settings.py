@@ -37,8 +37,62 @@ CONFIG_DIR = Path(__file__).resolve().parents[1] / "zoo_configs"
 #: rl-zoo3 keys that are not constructor arguments of the algorithm and that this command understands.
 ZOO_KEYS = frozenset({"n_timesteps", "policy", "policy_kwargs", "env_kwargs", "n_envs", "noise_type", "noise_std"})
 #: Keys only ``sb3_plume train`` understands (rl-zoo3 would pass them to the constructor): the expert
-#: episodes of :mod:`sb3_plume.experiments.demonstrations`, for algorithms with ``add_demonstrations``.
-TRAIN_ONLY_KEYS = frozenset({"demonstrations"})
+#: episodes of :mod:`sb3_plume.imitation.demonstrations`, for algorithms with ``add_demonstrations``, and the
+#: curriculum's own settings (:class:`CurriculumOptions`), for every algorithm.
+TRAIN_ONLY_KEYS = frozenset({"demonstrations", "curriculum"})
+#: Ways a stage k > 1 begins: "random" (the paper: uniformly random actions, no updates) or "policy" (the loaded
+#: policy with its exploration noise, no updates, so the fresh data comes from what was learnt).
+STAGE_WARMUPS = ("random", "policy")
+
+
+@dataclass(frozen=True)
+class CurriculumOptions:
+    """The config's ``curriculum:`` section: how the stages follow one another (read by ``sb3_plume train``).
+
+    The paper's curriculum (all defaults) starts every stage with an empty replay buffer and random actions, and
+    forgets the easy turbulence on the way (docs/experiments/rl_recipe.md). These options keep it:
+
+    :param episodes: episodes of stages 1-4, used when ``--episodes`` is not given (None: the paper's 10K each)
+    :param keep_replay_buffer: stage k > 1 starts with stage k - 1's replay buffer (saved at its end) instead of
+        an empty one
+    :param stage_warmup: how stage k > 1's warm-up episodes act: "random" (the paper) or "policy"
+        (recurrent algorithms only)
+    :param replay_earlier_zetas: probability that an episode of stage k > 1 draws its zeta uniformly among the
+        earlier stages' instead of the stage's own
+    """
+
+    episodes: tuple[int, ...] | None = None
+    keep_replay_buffer: bool = False
+    stage_warmup: str = "random"
+    replay_earlier_zetas: float = 0.0
+
+    @classmethod
+    def from_config(cls, section: Any) -> CurriculumOptions:
+        """The options of a config's ``curriculum`` mapping (None: defaults); ``ValueError`` naming a bad one."""
+        if section is None:
+            return cls()
+        if not isinstance(section, dict):
+            raise ValueError(f"curriculum must be a mapping of {sorted(cls.__dataclass_fields__)}, not {section!r}")
+        unknown = set(section) - set(cls.__dataclass_fields__)
+        if unknown:
+            raise ValueError(f"curriculum: unknown keys {sorted(unknown)}; accepted: "
+                             f"{sorted(cls.__dataclass_fields__)}")
+        episodes = section.get("episodes")
+        if episodes is not None:
+            if (not isinstance(episodes, list | tuple) or len(episodes) != len(STAGE_ZETAS)
+                    or not all(isinstance(e, int) and e >= 1 for e in episodes)):
+                raise ValueError(f"curriculum.episodes={episodes!r} must be {len(STAGE_ZETAS)} whole numbers >= 1 "
+                                 "(one per stage)")
+            episodes = tuple(episodes)
+        options = cls(episodes=episodes, **{k: v for k, v in section.items() if k != "episodes"})
+        if not isinstance(options.keep_replay_buffer, bool):
+            raise ValueError(f"curriculum.keep_replay_buffer={options.keep_replay_buffer!r} must be true or false")
+        if options.stage_warmup not in STAGE_WARMUPS:
+            raise ValueError(f"curriculum.stage_warmup={options.stage_warmup!r} must be one of {STAGE_WARMUPS}")
+        p = options.replay_earlier_zetas
+        if isinstance(p, bool) or not isinstance(p, int | float) or not 0.0 <= p <= 1.0:
+            raise ValueError(f"curriculum.replay_earlier_zetas={p!r} must be a probability in [0, 1]")
+        return options
 #: Constructor arguments that the command sets itself and a config must not.
 RESERVED_ARGS = frozenset({"self", "env", "policy", "tensorboard_log", "verbose", "seed", "device",
                            "_init_setup_model", "action_noise", "kwargs", "args"})
@@ -54,8 +108,9 @@ class TrainSettings:
     """curriculum stage to train, 1-4 (zeta 2, 3, 4, 5), or "all" for the whole curriculum"""
     config: Path | None = None
     """rl-zoo3 style hyperparameter YAML; None = zoo_configs/<algo>.yml"""
-    episodes: int | tuple[int, ...] = PAPER_EPISODES_PER_STAGE
-    """training episodes per stage (the paper: 10K), or one number per stage 1-4"""
+    episodes: int | tuple[int, ...] | None = None
+    """training episodes per stage, or one number per stage 1-4; None: the config's ``curriculum.episodes``,
+    else the paper's 10K"""
     warmup_fraction: float = 0.1
     """share of each stage's episodes acted with uniformly random actions (the paper: 1K of 10K)"""
     output: Path | None = None
@@ -105,6 +160,8 @@ class TrainSettings:
 
     def stage_episodes(self, stage: int) -> int:
         """Training episodes of stage ``stage`` (1-based)."""
+        if self.episodes is None:
+            return PAPER_EPISODES_PER_STAGE
         if isinstance(self.episodes, int):
             return self.episodes
         return int(self.episodes[stage - 1])
@@ -117,11 +174,12 @@ class TrainSettings:
         if self.algo not in ALGORITHMS:
             raise ValueError(f"unknown algorithm {self.algo!r}; accepted: {', '.join(ALGORITHMS)}")
         self.stages()
-        if not isinstance(self.episodes, int):
+        if self.episodes is not None and not isinstance(self.episodes, int):
             if len(self.episodes) != len(STAGE_ZETAS):
                 raise ValueError(f"episodes={self.episodes!r} must be one number, or one per stage "
                                  f"({len(STAGE_ZETAS)} numbers)")
-        counts = [self.episodes] if isinstance(self.episodes, int) else list(self.episodes)
+        counts = [] if self.episodes is None else [self.episodes] if isinstance(self.episodes, int) \
+            else list(self.episodes)
         if any(int(n) != n or n < 1 for n in counts):
             raise ValueError(f"episodes={self.episodes!r} must be at least 1 (per stage)")
         for name in ("checkpoint_every", "snapshot_every", "eval_every", "eval_episodes"):
@@ -147,12 +205,6 @@ class TrainSettings:
             raise ValueError(f"warmup_fraction={self.warmup_fraction!r} must be between 0 and 1")
 
 
-def require_integer(label: str, value: Any, low: int, high: int) -> None:
-    """Raise ``ValueError`` naming ``label`` unless ``value`` is a whole number in [low, high] (config checks)."""
-    if int(value) != value or not (low <= value <= high):
-        raise ValueError(f"{label}={value!r} must be an integer in [{low}, {high}]")
-
-
 def algorithm_class(algo: str) -> type:
     """The SB3 class of an algorithm name (imported lazily: rtd3 and RecurrentPPO are heavy)."""
     if algo not in ALGORITHMS:
@@ -165,7 +217,7 @@ def accepted_keys(algo: str) -> set[str]:
     """Keys a config for ``algo`` may hold: rl-zoo3's own plus the algorithm's constructor arguments."""
     cls = algorithm_class(algo)
     params = set(inspect.signature(cls.__init__).parameters) - RESERVED_ARGS
-    return params | ZOO_KEYS | (TRAIN_ONLY_KEYS if hasattr(cls, "add_demonstrations") else set())
+    return params | ZOO_KEYS | {"curriculum"} | ({"demonstrations"} if hasattr(cls, "add_demonstrations") else set())
 
 
 def load_hyperparams(path: Path | str, algo: str, env_id: str = PLUME_TRACKING_ID) -> dict[str, Any]:
@@ -191,8 +243,17 @@ def load_hyperparams(path: Path | str, algo: str, env_id: str = PLUME_TRACKING_I
         raise ValueError(f"{path}: missing key 'policy'")
     if ("noise_type" in hyperparams) != ("noise_std" in hyperparams):
         raise ValueError(f"{path}: 'noise_type' and 'noise_std' go together")
+    try:
+        options = CurriculumOptions.from_config(hyperparams.get("curriculum"))
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{path}: {exc}") from exc
+    if options.stage_warmup == "policy" and algo not in ("rtd3", "rdpg"):
+        raise ValueError(f"{path}: curriculum.stage_warmup 'policy' needs a recurrent off-policy algorithm (rtd3, "
+                         f"rdpg), not {algo!r}")
+    if options.keep_replay_buffer and algo == "ppo_lstm":
+        raise ValueError(f"{path}: curriculum.keep_replay_buffer needs an off-policy algorithm, not {algo!r}")
     if "demonstrations" in hyperparams:
-        from sb3_plume.experiments.demonstrations import DemonstrationSettings
+        from sb3_plume.imitation.demonstrations import DemonstrationSettings
 
         try:
             DemonstrationSettings.from_config(hyperparams["demonstrations"])

@@ -62,8 +62,9 @@ class SweepSettings:
     """"all" stages of the curriculum, or "1" (later stages start from an earlier stage's model)"""
     config: Path | None = None
     """config of the one algorithm, or a folder holding <algo>.yml per algorithm; None = zoo_configs/<algo>.yml"""
-    episodes: int | tuple[int, ...] = _TRAIN.episodes
-    """training episodes per stage, or one number per stage 1-4"""
+    episodes: int | tuple[int, ...] | None = _TRAIN.episodes
+    """training episodes per stage, or one number per stage 1-4; None: each config's curriculum.episodes, else
+    the paper's 10K"""
     warmup_fraction: float = _TRAIN.warmup_fraction
     """share of each stage's episodes with uniformly random actions"""
     checkpoint_every: int = _TRAIN.checkpoint_every
@@ -180,7 +181,7 @@ class SweepSettings:
 
     def to_json(self) -> dict[str, Any]:
         data = asdict(self)
-        data["episodes"] = self.episodes if isinstance(self.episodes, int) else list(self.episodes)
+        data["episodes"] = list(self.episodes) if isinstance(self.episodes, tuple) else self.episodes
         return data
 
     @classmethod
@@ -191,7 +192,7 @@ class SweepSettings:
             if values.get(name) is not None:
                 values[name] = Path(values[name])
         values["algos"], values["seeds"] = tuple(values["algos"]), tuple(values["seeds"])
-        if not isinstance(values["episodes"], int):
+        if isinstance(values["episodes"], list):
             values["episodes"] = tuple(values["episodes"])
         return cls(**values)
 

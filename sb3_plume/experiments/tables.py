@@ -25,9 +25,11 @@ PAPER_TABLES: dict[float, dict[str, tuple[int, float, float]]] = {
           "rdpg": (68, 202.02, 134.72), "rtd3": (92, 141.74, 85.10)},
 }
 TABLE_METHODS = ("moth", "bayesian", "td3", "rdpg", "rtd3")
+#: Row labels. They say how an agent was trained: ``dagger`` imitates a hand-coded navigator and is never
+#: labelled as an RL result.
 METHOD_NAMES = {"moth": "Moth-inspired", "bayesian": "Bayesian inference", "td3": "TD3", "rdpg": "RDPG",
-                "rtd3": "Recurrent TD3", "surge-cast": "Surge-cast", "infotaxis": "Infotaxis",
-                "zigzag": "Zigzag", "ppo_lstm": "PPO-LSTM"}
+                "rtd3": "Recurrent TD3", "dagger": "LSTM actor, DAgger from surge-cast (no RL)",
+                "surge-cast": "Surge-cast", "infotaxis": "Infotaxis", "zigzag": "Zigzag", "ppo_lstm": "PPO-LSTM"}
 
 
 @dataclass

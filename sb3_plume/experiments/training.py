@@ -30,6 +30,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from sb3_plume.envs import PLUME_TRACKING_ID
 from sb3_plume.experiments.settings import TRAIN_ONLY_KEYS, ZOO_KEYS, algorithm_class
+from sb3_plume.seeding import episode_seed
 
 CHECKPOINT_DIR = "checkpoints"
 LATEST = "latest.json"
@@ -55,11 +56,6 @@ class EpisodeSeeding(gym.Wrapper):
         return obs, info
 
 
-def episode_seed(seed: int, index: int, episode: int) -> int:
-    """Reset seed of episode ``episode`` of env ``index`` in a run seeded ``seed``."""
-    return int(np.random.SeedSequence([int(seed), int(index), int(episode)]).generate_state(1)[0])
-
-
 def make_training_env(zeta: float, seed: int, env_kwargs: dict[str, Any] | None = None, n_envs: int = 1,
                       first_episodes: list[int] | None = None) -> VecEnv:
     """``n_envs`` seeded, monitored PlumeTracking envs at turbulence ``zeta``.
@@ -69,8 +65,12 @@ def make_training_env(zeta: float, seed: int, env_kwargs: dict[str, Any] | None 
     forward pass per step) under a ``VecMonitor``. Either way episode ``k`` of env ``i`` is reset with
     :func:`episode_seed` ``(seed, i, k)``. ``first_episodes[i]`` is the number of episodes env ``i`` has
     already run (when resuming).
+
+    Episodes that the zigzag pre-search already ended inside ``reset`` are skipped (``skip_ended_presearch``,
+    unless the env keywords turn it off): the evaluation scores such trials at reset, and an agent step taken
+    in them would be stored and scored +-100 for nothing the agent did.
     """
-    kwargs = dict(env_kwargs or {})
+    kwargs = {"skip_ended_presearch": True, **(env_kwargs or {})}
     kwargs["zeta"] = float(zeta)
     starts = first_episodes or [0] * n_envs
     if n_envs > 1:

@@ -1,4 +1,4 @@
-"""Bayesian-inference source map (Pang & Farrell 2006, IEEE T-SMC-B), ``shared/spec/baselines.md`` §3.
+"""Bayesian-inference source map (Pang & Farrell 2006, IEEE T-SMC-B).
 
 A posterior over source cells is updated every second from detections and non-detections, using the
 wind measured over the last ``history`` seconds to predict where odour released from each cell could be

@@ -1,4 +1,4 @@
-"""Infotaxis (Vergassola, Villermaux, Shraiman 2007, Nature 445:406), ``shared/spec/baselines.md`` §4.
+"""Infotaxis (Vergassola, Villermaux, Shraiman 2007, Nature 445:406).
 
 A posterior over source cells is updated from binary hits with the windy 2-D encounter-rate model of
 VVS07; each second the robot takes the move that minimises the expected entropy of the posterior.

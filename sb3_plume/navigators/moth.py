@@ -1,4 +1,4 @@
-"""Moth-inspired plume tracing (Li, Farrell, Pang, Arrieta 2006, IEEE T-RO), ``shared/spec/baselines.md`` §2.
+"""Moth-inspired plume tracing (Li, Farrell, Pang, Arrieta 2006, IEEE T-RO).
 
 Four behaviours arbitrated by priority: a detection always wins (track-in); otherwise the current mode
 runs — find the plume (zigzag), track-out (go back behind the last detection point), reacquire (fly a

@@ -1,7 +1,7 @@
 """Zigzag plume finding: crosswind legs that bounce off the search-area walls.
 
 Used before the first detection by the env's pre-search, by the moth-inspired and Bayesian navigators,
-and as a baseline of its own (``shared/spec/baselines.md`` section 1).
+and as a baseline of its own.
 """
 
 from __future__ import annotations

@@ -4,7 +4,7 @@ Each agent is a folder next to this file with a ``README.md`` that names the com
 its evaluation. Load one without unpickling anything::
 
     from sb3_plume import pretrained
-    policy = pretrained.load("rtd3_plume")          # a RecurrentTD3Policy
+    policy = pretrained.load("rtd3_plume")          # a RecurrentTD3Policy (trained by RL)
     action, state = policy.predict(obs, state=None, episode_start=[True], deterministic=True)
 
 On the command line, ``--model pretrained:rtd3_plume`` names the same folder.
@@ -16,8 +16,12 @@ from pathlib import Path
 
 PREFIX = "pretrained:"
 _ROOT = Path(__file__).resolve().parent
-#: The shipped agent each learned method uses when no model is named (``sb3_plume evaluate --method rtd3``).
-DEFAULT_AGENTS: dict[str, str] = {"rtd3": "rtd3_plume", "rdpg": "rdpg_plume", "td3": "td3_plume"}
+#: The shipped agent each learned method uses when no model is named (``sb3_plume evaluate --method rtd3``):
+#: ``rtd3`` is the RL-trained RecurrentTD3 agent, ``dagger`` the RecurrentTD3 actor taught by DAgger (no RL).
+DEFAULT_AGENTS: dict[str, str] = {"rtd3": "rtd3_plume", "dagger": "rtd3_dagger_plume", "rdpg": "rdpg_plume",
+                                  "td3": "td3_plume"}
+#: Earlier names of shipped agents, still accepted (with a warning) for one release.
+RENAMED: dict[str, str] = {"rtd3_plume_session9": "rtd3_dagger_plume_zeta2to5"}
 
 
 def available() -> list[str]:
@@ -26,7 +30,13 @@ def available() -> list[str]:
 
 
 def path(name: str) -> Path:
-    """Folder of the shipped agent ``name``."""
+    """Folder of the shipped agent ``name`` (an earlier name in :data:`RENAMED` warns and gives the new one)."""
+    if name in RENAMED:
+        import warnings
+
+        warnings.warn(f"pretrained agent {name!r} is now called {RENAMED[name]!r}; the old name will be removed in "
+                      "the next release", FutureWarning, stacklevel=2)
+        name = RENAMED[name]
     if name not in available():
         raise ValueError(f"no pretrained agent {name!r}; available: {', '.join(available()) or 'none'}")
     return _ROOT / name

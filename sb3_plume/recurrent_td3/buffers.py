@@ -69,6 +69,11 @@ class EpisodicReplayBuffer(ReplayBuffer):
         about the x axis. ``None`` (default): no augmentation
     :param mirror_action: One sign per action component (see ``mirror_observation``); the action space
         must be symmetric (``low == -high``) so that a reflected action is a valid one
+    :param privileged_state_dim: K > 0 also stores a privileged state per step, for an asymmetric critic: the
+        state that goes with each observation (set by the algorithm with :meth:`set_current_states` before each
+        ``add``) and the one after the step (``info["privileged_state"]`` of the step's info). 0: none
+    :param mirror_state: With mirroring and a privileged state, one sign per state component under the same
+        reflection (e.g. ``sb3_plume.envs.task.PRIVILEGED_STATE_MIRROR`` for the plume env)
     """
 
     ep_start: np.ndarray
@@ -87,6 +92,8 @@ class EpisodicReplayBuffer(ReplayBuffer):
         burn_in: int = 0,
         mirror_observation: list[float] | None = None,
         mirror_action: list[float] | None = None,
+        privileged_state_dim: int = 0,
+        mirror_state: list[float] | None = None,
     ):
         if sequence_length is not None and (int(sequence_length) != sequence_length or sequence_length < 1):
             raise ValueError(f"sequence_length={sequence_length!r} must be None (whole episodes) or an integer >= 1")
@@ -108,6 +115,22 @@ class EpisodicReplayBuffer(ReplayBuffer):
             handle_timeout_termination=handle_timeout_termination,
         )
         self.mirror_observation, self.mirror_action = self._mirror_signs(mirror_observation, mirror_action)
+        if int(privileged_state_dim) != privileged_state_dim or privileged_state_dim < 0:
+            raise ValueError(f"privileged_state_dim={privileged_state_dim!r} must be an integer >= 0")
+        self.privileged_state_dim = int(privileged_state_dim)
+        self.mirror_state = None
+        if self.privileged_state_dim and self.mirror_observation is not None:
+            signs = np.asarray(mirror_state if mirror_state is not None else [], dtype=np.float32)
+            if signs.shape != (self.privileged_state_dim,) or not np.all(np.abs(signs) == 1):
+                raise ValueError(f"mirroring with a privileged state needs mirror_state: one sign (+1 or -1) per "
+                                 f"state component ({self.privileged_state_dim}), got {mirror_state!r}")
+            self.mirror_state = signs
+        elif mirror_state is not None and not self.privileged_state_dim:
+            raise ValueError("mirror_state needs privileged_state_dim > 0")
+        shape = (self.buffer_size, self.n_envs, self.privileged_state_dim)
+        self.states = np.zeros(shape, dtype=np.float32)
+        self.next_states = np.zeros(shape, dtype=np.float32)
+        self._current_states: np.ndarray | None = None
         self.ep_start = np.zeros((self.buffer_size, self.n_envs), dtype=np.int64)
         self.ep_length = np.zeros((self.buffer_size, self.n_envs), dtype=np.int64)
         self._current_ep_start = np.zeros(self.n_envs, dtype=np.int64)
@@ -140,6 +163,30 @@ class EpisodicReplayBuffer(ReplayBuffer):
             raise ValueError(f"mirror_action flips action components whose range [{low}, {high}] is not symmetric")
         return signs[0], signs[1]
 
+    def set_current_states(self, states: np.ndarray) -> None:
+        """The privileged state of each env's current observation, (n_envs, K): stored with the next ``add``."""
+        states = np.asarray(states, dtype=np.float32)
+        if states.shape != (self.n_envs, self.privileged_state_dim):
+            raise ValueError(f"privileged states must be shaped ({self.n_envs}, {self.privileged_state_dim}), got "
+                             f"{states.shape}")
+        self._current_states = states
+
+    def _store_states(self, infos: list[dict[str, Any]]) -> None:
+        """Write s_t (set before) and s_{t+1} (from ``infos``) at the row ``add`` is about to fill."""
+        if self._current_states is None:
+            raise ValueError(f"privileged_state_dim={self.privileged_state_dim}: call set_current_states before add")
+        try:
+            following = np.stack([np.asarray(info["privileged_state"], dtype=np.float32) for info in infos])
+        except KeyError:
+            raise ValueError("privileged_state_dim > 0 needs the env to put its privileged state in "
+                             "info['privileged_state'] at every step") from None
+        if following.shape != (self.n_envs, self.privileged_state_dim):
+            raise ValueError(f"info['privileged_state'] must hold {self.privileged_state_dim} values, got "
+                             f"{following.shape[1:]}")
+        self.states[self.pos] = self._current_states
+        self.next_states[self.pos] = following
+        self._current_states = None  # each add needs its own
+
     @property
     def n_episodes(self) -> int:
         """Number of complete episodes that can be sampled."""
@@ -170,6 +217,8 @@ class EpisodicReplayBuffer(ReplayBuffer):
                 "increase buffer_size"
             )
         self.ep_start[self.pos] = self._current_ep_start
+        if getattr(self, "privileged_state_dim", 0):
+            self._store_states(infos)
         super().add(obs, next_obs, action, reward, done, infos)
         self._running_steps += 1
         for env_idx in np.flatnonzero(done):
@@ -298,6 +347,10 @@ class EpisodicReplayBuffer(ReplayBuffer):
         dones = self.dones[rows, cols] * (1 - self.timeouts[rows, cols])
         observations, actions = self.observations[rows, cols], self.actions[rows, cols]
         next_observations = self.next_observations[rows, cols]
+        if getattr(self, "privileged_state_dim", 0):
+            states, next_states = self.states[rows, cols], self.next_states[rows, cols]
+        else:  # buffers without a privileged state (or pickled before it existed) give empty (N, L, 0) arrays
+            states = next_states = np.zeros((*rows.shape, 0), dtype=np.float32)
         mirror_observation = getattr(self, "mirror_observation", None)  # None in buffers pickled before it
         if mirror_observation is not None:
             # Reflect whole sequences (burn-in included), so the memory sees one consistent world. The
@@ -310,6 +363,8 @@ class EpisodicReplayBuffer(ReplayBuffer):
             observations = reflected(observations, mirror_observation)
             next_observations = reflected(next_observations, mirror_observation)
             actions = reflected(actions, self.mirror_action)
+            if getattr(self, "mirror_state", None) is not None:
+                states, next_states = reflected(states, self.mirror_state), reflected(next_states, self.mirror_state)
         data = (
             padded(self._normalize_obs(observations, env)),
             padded(actions),
@@ -317,5 +372,7 @@ class EpisodicReplayBuffer(ReplayBuffer):
             padded(dones),
             padded(self._normalize_reward(self.rewards[rows, cols], env)),
             mask.astype(np.float32),
+            padded(states),
+            padded(next_states),
         )
         return EpisodicReplayBufferSamples(*tuple(map(self.to_torch, data)))

@@ -38,7 +38,7 @@ ACTIVATIONS: dict[str, type[nn.Module]] = {
 # Constructor arguments that describe the networks, per policy class (optimizer settings do not travel).
 NETWORK_KWARGS: dict[str, tuple[str, ...]] = {
     "RecurrentTD3Policy": ("net_arch", "features_dim", "rnn_hidden_size", "n_rnn_layers", "rnn_type", "n_critics",
-                           "share_critic_rnn"),
+                           "share_critic_rnn", "privileged_state_dim", "critic_memory"),
     "TD3Policy": ("net_arch", "n_critics", "share_features_extractor"),
 }
 

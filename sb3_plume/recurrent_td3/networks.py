@@ -147,7 +147,11 @@ class RecurrentActor(nn.Module):
 
 
 class RecurrentQNetwork(nn.Module):
-    """Head of one critic Q(o_t, h_t, a_t): branch 1 sees [o_t, a_t]; concat with memory → MLP → 1."""
+    """Head of one critic Q(o_t, h_t, a_t): branch 1 sees [o_t, a_t]; concat with memory → MLP → 1.
+
+    ``obs_dim`` counts what branch 1 reads besides the action: the observation, and for an asymmetric critic
+    the privileged state after it ([o_t, s_t]); ``hidden_size`` 0 for a critic without memory.
+    """
 
     def __init__(self, obs_dim: int, action_dim: int, features_dim: int, hidden_size: int,
                  net_arch: list[int], activation_fn: type[nn.Module]):  # fmt: skip
@@ -178,6 +182,9 @@ class RecurrentCritic(nn.Module):
     :param activation_fn: Activation function
     :param n_critics: Number of critics (2 for TD3, 1 for RDPG)
     :param share_memory: Whether all critics share one memory encoder
+    :param state_dim: Size of a privileged state s_t that branch 1 reads beside o_t (an asymmetric critic,
+        Pinto et al. 2018; with the history, Baisero & Amato 2022's unbiased history-state critic). 0: none
+    :param use_memory: ``False``: no history RNN, the critic is an MLP of (o_t, s_t, a_t) (needs ``state_dim``)
     """
 
     def __init__(
@@ -192,16 +199,24 @@ class RecurrentCritic(nn.Module):
         activation_fn: type[nn.Module],
         n_critics: int = 2,
         share_memory: bool = False,
+        state_dim: int = 0,
+        use_memory: bool = True,
     ):
         super().__init__()
+        if not use_memory and state_dim < 1:
+            raise ValueError("a critic without memory (use_memory=False) needs a privileged state (state_dim >= 1): "
+                             "on a POMDP an observation alone does not decide the return")
         self.n_critics = n_critics
-        n_memories = 1 if share_memory else n_critics
+        self.state_dim = state_dim
+        self.use_memory = use_memory
+        n_memories = (1 if share_memory else n_critics) if use_memory else 0
         self.memories = nn.ModuleList(
             MemoryEncoder(obs_dim + action_dim, features_dim, hidden_size, n_layers, rnn_type, activation_fn)
             for _ in range(n_memories)
         )
+        memory_size = hidden_size if use_memory else 0
         self.q_networks = nn.ModuleList(
-            RecurrentQNetwork(obs_dim, action_dim, features_dim, hidden_size, net_arch, activation_fn)
+            RecurrentQNetwork(obs_dim + state_dim, action_dim, features_dim, memory_size, net_arch, activation_fn)
             for _ in range(n_critics)
         )
 
@@ -209,9 +224,18 @@ class RecurrentCritic(nn.Module):
                          float_output: bool = True) -> list[th.Tensor]:
         """One (L + 1, N, hidden) memory sequence per critic (the same tensor when shared), time-major
         (``float_output``: see ``MemoryEncoder.sequence``)."""
+        if not self.use_memory:  # empty memory features: the heads read (o_t, s_t, a_t) alone
+            return [observations.new_zeros(observations.shape[0] + 1, *observations.shape[1:-1], 0)] * self.n_critics
         history = th.cat([observations, actions], dim=-1)
         sequences = [memory.sequence(history, float_output) for memory in self.memories]
         return sequences * self.n_critics if len(sequences) == 1 else sequences
+
+    def first_memory_sequence(self, observations: th.Tensor, actions: th.Tensor, float_output: bool = True
+                              ) -> th.Tensor:
+        """The first critic's (L + 1, N, hidden) memory sequence alone (what the actor loss reads)."""
+        if not self.use_memory:
+            return observations.new_zeros(observations.shape[0] + 1, *observations.shape[1:-1], 0)
+        return self.memories[0].sequence(th.cat([observations, actions], dim=-1), float_output)
 
     def forward(self, observations: th.Tensor, actions: th.Tensor, memories: list[th.Tensor]) -> list[th.Tensor]:
         """Q-values of every critic, each shaped like the batch dims of ``observations``."""

@@ -50,6 +50,7 @@ class RDPG(RecurrentTD3):
         ``RecurrentTD3``): mixed precision for the recurrent passes
     :param autocast_heads: With ``autocast_dtype``, the MLP heads of the update under autocast too (see
         ``RecurrentTD3``)
+    :param n_step: Critic targets over n steps (see ``RecurrentTD3``); 1: one-step TD
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
@@ -83,6 +84,7 @@ class RDPG(RecurrentTD3):
         gradient_steps_per_episode: float | None = None,
         autocast_dtype: str | None = None,
         autocast_heads: bool = False,
+        n_step: int = 1,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -117,6 +119,7 @@ class RDPG(RecurrentTD3):
             gradient_steps_per_episode=gradient_steps_per_episode,
             autocast_dtype=autocast_dtype,
             autocast_heads=autocast_heads,
+            n_step=n_step,
             stats_window_size=stats_window_size,
             tensorboard_log=tensorboard_log,
             policy_kwargs=policy_kwargs,

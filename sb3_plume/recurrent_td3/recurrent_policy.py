@@ -41,6 +41,11 @@ class RecurrentTD3Policy(BasePolicy):
     :param share_critic_rnn: Let the twin critics share one history RNN (faster, see ``RecurrentCritic``)
     :param rnn_lr_scale: Learning rate of the RNN layers relative to the rest (RESeL found a much
         lower encoder rate necessary for stability on some tasks)
+    :param privileged_state_dim: K > 0 makes the critics asymmetric: they also read a privileged state s_t of K
+        values that the env gives in ``info["privileged_state"]`` (in simulation, what the observation hides);
+        the actor, ``predict`` and exports never need it. 0: the paper's critics
+    :param critic_memory: ``False`` (with ``privileged_state_dim``): critics without a history RNN, MLPs of
+        (o_t, s_t, a_t), the cheaper asymmetric variant
     :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the optimizer
     :param normalize_images: Unused (observations are vectors); kept for SB3's constructor contract
@@ -65,6 +70,8 @@ class RecurrentTD3Policy(BasePolicy):
         n_critics: int = 2,
         share_critic_rnn: bool = False,
         rnn_lr_scale: float = 1.0,
+        privileged_state_dim: int = 0,
+        critic_memory: bool = True,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = False,
@@ -90,6 +97,10 @@ class RecurrentTD3Policy(BasePolicy):
         self.n_critics = n_critics
         self.share_critic_rnn = share_critic_rnn
         self.rnn_lr_scale = rnn_lr_scale
+        if int(privileged_state_dim) != privileged_state_dim or privileged_state_dim < 0:
+            raise ValueError(f"privileged_state_dim={privileged_state_dim!r} must be an integer >= 0")
+        self.privileged_state_dim = int(privileged_state_dim)
+        self.critic_memory = bool(critic_memory)
         self.obs_dim = int(np.prod(observation_space.shape))
         self.action_dim = get_action_dim(action_space)
         self._build(lr_schedule)
@@ -105,7 +116,8 @@ class RecurrentTD3Policy(BasePolicy):
         )
         self.actor = RecurrentActor(self.obs_dim, self.action_dim, **sizes)
         self.actor_target = RecurrentActor(self.obs_dim, self.action_dim, **sizes)
-        critic_kwargs = dict(sizes, n_critics=self.n_critics, share_memory=self.share_critic_rnn)
+        critic_kwargs = dict(sizes, n_critics=self.n_critics, share_memory=self.share_critic_rnn,
+                             state_dim=self.privileged_state_dim, use_memory=self.critic_memory)
         self.critic = RecurrentCritic(self.obs_dim, self.action_dim, **critic_kwargs)
         self.critic_target = RecurrentCritic(self.obs_dim, self.action_dim, **critic_kwargs)
         self.actor_target.load_state_dict(self.actor.state_dict())
@@ -140,6 +152,8 @@ class RecurrentTD3Policy(BasePolicy):
             n_critics=self.n_critics,
             share_critic_rnn=self.share_critic_rnn,
             rnn_lr_scale=self.rnn_lr_scale,
+            privileged_state_dim=self.privileged_state_dim,
+            critic_memory=self.critic_memory,
             optimizer_class=self.optimizer_class,
             optimizer_kwargs=self.optimizer_kwargs,
         )

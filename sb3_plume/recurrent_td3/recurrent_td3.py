@@ -146,10 +146,15 @@ class RecurrentTD3(TD3):
         actor target frozen): a fresh critic's gradient is noise, and following it would undo a pretrained
         actor. Counted over the model's life (``_n_updates``, pretraining updates included), so later
         stages of a curriculum are not warmed up again
+    :param n_step: Critic targets over n steps: y_t = sum_{k<m} gamma^k r_{t+k} + gamma^m Q'(o_{t+m}, h_{t+m}), with
+        m = min(n, steps left in the replayed sequence), cut at the episode's end (no bootstrap after a terminal
+        step) and at the end of the training window (where the window's last next-memory is the bootstrap). 1:
+        one-step TD (the paper)
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
-        (e.g. ``dict(rnn_type="gru", rnn_hidden_size=64)``)
+        (e.g. ``dict(rnn_type="gru", rnn_hidden_size=64)``; ``privileged_state_dim=K`` for an asymmetric critic
+        that also reads the env's ``info["privileged_state"]``, see ``RecurrentTD3Policy``)
     :param verbose: Verbosity level: 0 for no output, 1 for info messages, 2 for debug messages
     :param seed: Seed for the pseudo random generators
     :param device: Device (cpu, cuda, ...) on which the code should be run
@@ -192,6 +197,7 @@ class RecurrentTD3(TD3):
         demonstration_buffer_size: int = 200_000,
         actor_lr_scale: float = 1.0,
         critic_warmup_steps: int = 0,
+        n_step: int = 1,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -268,6 +274,11 @@ class RecurrentTD3(TD3):
             raise ValueError(f"critic_warmup_steps={critic_warmup_steps!r} must be an integer >= 0")
         self.actor_lr_scale = float(actor_lr_scale)
         self.critic_warmup_steps = int(critic_warmup_steps)
+        if isinstance(n_step, bool) or not isinstance(n_step, numbers.Integral) or not 1 <= n_step <= 1000:
+            raise ValueError(f"n_step={n_step!r} must be an integer in [1, 1000]")
+        self.n_step = int(n_step)
+        # Privileged state of each training env's current observation (asymmetric critic), (n_envs, K).
+        self._last_states: np.ndarray | None = None
         # Expert episodes (add_demonstrations); training data like the replay buffer, so not saved with the model.
         self.demonstration_buffer: EpisodicReplayBuffer | None = None
         # Episodes counted at the last train() call and the fraction of a gradient step carried over.
@@ -275,6 +286,9 @@ class RecurrentTD3(TD3):
         self._gradient_step_debt = 0.0
         # Online actor memory of each training env, advanced with the executed actions.
         self._last_rnn_states: TorchRNNStates | None = None
+        # During a warm-up (num_timesteps < learning_starts) act with the policy and its noise, not at random: set
+        # by a curriculum stage that continues a trained policy (CurriculumOptions.stage_warmup "policy").
+        self.warmup_acts_with_policy = False
         if _init_setup_model:
             self._setup_model()
 
@@ -289,6 +303,8 @@ class RecurrentTD3(TD3):
         if self.sequence_length is not None or self.burn_in:
             self.replay_buffer_kwargs = {"sequence_length": self.sequence_length, "burn_in": self.burn_in,
                                          **self.replay_buffer_kwargs}
+        if self.privileged_state_dim:
+            self.replay_buffer_kwargs = {**self.replay_buffer_kwargs, "privileged_state_dim": self.privileged_state_dim}
         if self.autocast_dtype == "float16" and th.device(self.device).type != "cuda":
             raise ValueError(f"autocast_dtype='float16' needs a CUDA device (device={self.device}); "
                              "use 'bfloat16' on CPU")
@@ -305,6 +321,21 @@ class RecurrentTD3(TD3):
                 "SB3 only supports step-based train_freq with several envs: pass e.g. "
                 "train_freq=(200, 'step') and a matching gradient_steps"
             )
+
+    @property
+    def privileged_state_dim(self) -> int:
+        """Size of the privileged state the critics read (``policy_kwargs["privileged_state_dim"]``), 0 without."""
+        return int((self.policy_kwargs or {}).get("privileged_state_dim", 0))
+
+    def _reset_states(self) -> np.ndarray:
+        """Privileged states of the envs' first observations (their reset infos), (n_envs, K)."""
+        assert self.env is not None
+        infos = self.env.unwrapped.reset_infos
+        try:
+            return np.stack([np.asarray(info["privileged_state"], dtype=np.float32) for info in infos])
+        except KeyError:
+            raise ValueError("privileged_state_dim > 0 needs the env to put its privileged state in "
+                             "info['privileged_state'], at reset and at every step") from None
 
     # --- collection ----------------------------------------------------------------------------
 
@@ -324,6 +355,8 @@ class RecurrentTD3(TD3):
         if env_is_reset or self._last_rnn_states is None:
             assert self.env is not None
             self._last_rnn_states = self.policy.initial_state(self.env.num_envs)
+        if self.privileged_state_dim and (env_is_reset or getattr(self, "_last_states", None) is None):
+            self._last_states = self._reset_states()
         return result
 
     def _sample_action(
@@ -347,7 +380,7 @@ class RecurrentTD3(TD3):
         with th.no_grad():
             episode_starts = th.as_tensor(self._last_episode_starts, device=self.device)
             states = self.policy.reset_states(self._last_rnn_states, episode_starts)
-            if self.num_timesteps < learning_starts:
+            if self.num_timesteps < learning_starts and not getattr(self, "warmup_acts_with_policy", False):
                 scaled_action = self.policy.scale_action(np.array([self.action_space.sample() for _ in range(n_envs)]))
             else:
                 scaled_action = self.policy.act(obs, states).cpu().numpy()
@@ -367,9 +400,18 @@ class RecurrentTD3(TD3):
         dones: np.ndarray,
         infos: list[dict[str, Any]],
     ) -> None:
+        if self.privileged_state_dim:
+            assert isinstance(replay_buffer, EpisodicReplayBuffer) and self._last_states is not None
+            replay_buffer.set_current_states(self._last_states)
         super()._store_transition(replay_buffer, buffer_action, new_obs, reward, dones, infos)
         # The off-policy loop does not maintain episode starts; the next action resets memory here.
         self._last_episode_starts = dones
+        if self.privileged_state_dim:
+            # The state after the step, or the next episode's first where the env reset itself.
+            following = np.stack([np.asarray(info["privileged_state"], dtype=np.float32) for info in infos])
+            if np.any(dones):
+                following = np.where(np.asarray(dones)[:, None], self._reset_states(), following)
+            self._last_states = following
 
     # --- training ------------------------------------------------------------------------------
 
@@ -406,8 +448,14 @@ class RecurrentTD3(TD3):
         """Whether the recurrent passes return fp32: only for fp32 heads (bf16 heads would cast it back)."""
         return not getattr(self, "autocast_heads", False)
 
+    @staticmethod
+    def _critic_input(observations: th.Tensor, states: th.Tensor) -> th.Tensor:
+        """What the critics' branch 1 reads besides the action: o_t, and the privileged state s_t if any."""
+        return observations if states.shape[-1] == 0 else th.cat([observations, states], dim=-1)
+
     def _critic_targets(self, data: EpisodicReplayBufferSamples) -> th.Tensor:
-        """y_t = s r_t + γ (1 − d_t) min_j Q'_j(o_{t+1}, h_{t+1}, ã), ã = μ'(o_{t+1}, h_{t+1}) + clipped noise."""
+        """y_t = s r_t + γ (1 − d_t) min_j Q'_j(o_{t+1}, h_{t+1}, ã), ã = μ'(o_{t+1}, h_{t+1}) + clipped noise
+        (``n_step`` > 1: see :meth:`_n_step_targets`)."""
         fp32 = self._fp32_memory
         with th.no_grad():
             # One pass per target memory: index t + 1 of the sequence is h_{t+1} (it includes step t).
@@ -420,11 +468,35 @@ class RecurrentTD3(TD3):
                 noise = th.randn_like(next_actions) * self.target_policy_noise
                 next_actions = next_actions + noise.clamp(-self.target_noise_clip, self.target_noise_clip)
             next_actions = next_actions.clamp(-1, 1)
+            next_input = self._critic_input(data.next_observations, data.next_states)
             with self._head_precision():
-                next_q = [q.float() for q in self.critic_target(data.next_observations, next_actions,
+                next_q = [q.float() for q in self.critic_target(next_input, next_actions,
                                                                 [m[1:] for m in critic_memories])]
             next_q_min = th.stack(next_q).min(dim=0).values
+            if getattr(self, "n_step", 1) > 1:
+                return self._n_step_targets(data, next_q_min)
             return self.reward_scale * data.rewards + (1 - data.dones) * self.gamma * next_q_min
+
+    def _n_step_targets(self, data: EpisodicReplayBufferSamples, next_q_min: th.Tensor) -> th.Tensor:
+        """n-step targets from the one-step bootstrap values ``next_q_min[j]`` = min_j Q'(o_{j+1}, h_{j+1}), (L, N).
+
+        A sequence's steps run from 0 to its last valid step (the last loss step: padding and nothing else
+        follows it); a done can only fall on that step, an episode's end. Step t sums m_t = min(n, valid - t)
+        rewards and bootstraps from ``next_q_min[t + m_t - 1]`` unless that step is terminal.
+        """
+        length = data.rewards.shape[0]
+        steps = th.arange(length, device=data.rewards.device)[:, None]  # (L, 1)
+        # Valid length of each sequence: one past its last loss step.
+        valid = ((data.mask > 0) * (steps + 1)).amax(dim=0, keepdim=True)  # (1, N)
+        horizon = (valid - steps).clamp(min=1, max=self.n_step)  # m_t, (L, N)
+        returns = th.zeros_like(data.rewards)
+        for k in range(self.n_step):
+            index = (steps + k).clamp(max=length - 1).expand_as(data.rewards)
+            inside = (k < horizon).float()
+            returns = returns + inside * self.gamma**k * th.gather(data.rewards, 0, index)
+        last = (steps + horizon - 1).clamp(max=length - 1)
+        bootstrap = (1 - th.gather(data.dones, 0, last)) * th.gather(next_q_min, 0, last)
+        return self.reward_scale * returns + self.gamma**horizon.float() * bootstrap
 
     def _step(self, optimizer: th.optim.Optimizer, module: th.nn.Module, loss: th.Tensor) -> float:
         """One optimizer step with gradient-norm clipping; returns the gradient norm before clipping."""
@@ -509,6 +581,9 @@ class RecurrentTD3(TD3):
             actions in the env's units (they are scaled to [-1, 1] as the replay buffer stores them)
         :return: Number of transitions stored
         """
+        if self.privileged_state_dim:
+            raise ValueError("demonstrations carry no privileged state: an asymmetric critic "
+                             "(privileged_state_dim > 0) cannot train on them")
         if self.demonstration_buffer is None:
             # The replay buffer's settings (windows, burn-in, mirroring, timeouts), so both replay alike.
             self.demonstration_buffer = EpisodicReplayBuffer(
@@ -586,8 +661,9 @@ class RecurrentTD3(TD3):
             # Q_j(o_t, h_t, a_t): index t of each memory sequence summarises steps < t.
             with self._rnn_precision():
                 memories = [m[:-1] for m in self.critic.memory_sequences(data.observations, data.actions, fp32)]
+            critic_input = self._critic_input(data.observations, data.states)
             with self._head_precision():
-                current_q = [q.float() for q in self.critic(data.observations, data.actions, memories)]
+                current_q = [q.float() for q in self.critic(critic_input, data.actions, memories)]
             critic_loss = sum(((q - target_q) ** 2 * data.mask).sum() for q in current_q) / n_real_steps
             assert isinstance(critic_loss, th.Tensor)
             critic_losses.append(critic_loss.item())
@@ -608,12 +684,11 @@ class RecurrentTD3(TD3):
                     q1_memory = memories[0].detach()
                 else:
                     with th.no_grad(), self._rnn_precision():
-                        history = th.cat([data.observations, data.actions], dim=-1)
-                        q1_memory = self.critic.memories[0].sequence(history, fp32)[:-1]
+                        q1_memory = self.critic.first_memory_sequence(data.observations, data.actions, fp32)[:-1]
                 # Frozen critic: gradients reach the actions only, none is computed for critic weights.
                 self.critic.requires_grad_(False)
                 with self._head_precision():
-                    q1 = self.critic.q1_forward(data.observations, actions, q1_memory).float()
+                    q1 = self.critic.q1_forward(critic_input, actions, q1_memory).float()
                 self.critic.requires_grad_(True)
                 actor_loss = -(q1 * data.mask).sum() / n_real_steps
                 if self.bc_weight > 0 and is_demo is not None:
@@ -690,4 +765,5 @@ class RecurrentTD3(TD3):
     def _excluded_save_params(self) -> list[str]:
         # The live memory belongs to the running episodes, not to the model (as in sb3-contrib).
         # Demonstrations are training data, like the replay buffer (SB3 excludes that too).
-        return [*super()._excluded_save_params(), "_last_rnn_states", "_grad_scaler", "demonstration_buffer"]
+        return [*super()._excluded_save_params(), "_last_rnn_states", "_grad_scaler", "demonstration_buffer",
+                "_last_states"]

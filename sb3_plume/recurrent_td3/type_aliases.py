@@ -17,6 +17,8 @@ class EpisodicReplayBufferSamples(NamedTuple):
     Per-step tensors are shaped (N, L, ·) and scalars (N, L); ``mask`` is 1 on the steps that enter the
     losses, 0 on padding and on burn-in steps (training windows).
     ``dones`` already excludes time-limit truncations, so ``1 - dones`` is the bootstrap factor.
+    ``states`` and ``next_states`` hold the privileged state s_t and s_{t+1} for an asymmetric critic, (N, L, K);
+    K = 0 (empty) without one.
     """
 
     observations: th.Tensor
@@ -25,6 +27,8 @@ class EpisodicReplayBufferSamples(NamedTuple):
     dones: th.Tensor
     rewards: th.Tensor
     mask: th.Tensor
+    states: th.Tensor
+    next_states: th.Tensor
 
 
 class Demonstration(NamedTuple):

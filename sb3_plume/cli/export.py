@@ -1,0 +1,77 @@
+"""``sb3_plume export``: ship a trained run as a weights-only agent (policy.pt, manifest.json, README.md).
+
+    sb3_plume export RUN NAME [--stage 4] [--evaluation results/tables.json] [--note TEXT] [--out DIR]
+
+RUN is a ``sb3_plume train`` run folder (its ``run.json``; the model of ``--stage`` is exported) or a
+``sb3_plume dagger`` folder (it holds ``dagger.json``; its ``model.zip`` is exported, as method ``dagger``). The
+README names how the agent was trained (RL or imitation), the command, the stage summaries or DAgger rounds, and
+its Table-protocol rows from ``--evaluation`` (a JSON of ``sb3_plume tables`` whose command names this model).
+``--out`` defaults to ``sb3_plume/pretrained/NAME`` inside a source checkout (where shipped agents live) and to
+``./NAME`` elsewhere. Load the result with ``sb3_plume.pretrained.load`` / ``--model DIR``: no pickles.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def add_parser(subparsers) -> None:
+    parser = subparsers.add_parser("export", help="export a trained run as a weights-only agent with provenance",
+                                   description=__doc__.splitlines()[0])
+    parser.add_argument("run", type=Path, help="a `sb3_plume train` or `sb3_plume dagger` run folder")
+    parser.add_argument("name", help="the agent's name (folder name; pretrained:NAME once shipped)")
+    parser.add_argument("--stage", type=int, default=4, help="curriculum stage to export (train runs)")
+    parser.add_argument("--evaluation", type=Path, default=None, help="JSON written by `sb3_plume tables`")
+    parser.add_argument("--note", default="", help="a paragraph added to the README (provenance details)")
+    parser.add_argument("--out", type=Path, default=None, help="export folder (default: see above)")
+    parser.set_defaults(func=run)
+
+
+def default_out(name: str) -> Path:
+    shipped = Path("sb3_plume") / "pretrained"
+    return shipped / name if (shipped / "__init__.py").is_file() else Path(name)
+
+
+def run(args: argparse.Namespace) -> int:
+    from sb3_plume.envs import PLUME_TRACKING_ID
+    from sb3_plume.experiments.policies import load_model
+    from sb3_plume.experiments.provenance import curriculum_provenance, dagger_provenance, table_lines
+    from sb3_plume.recurrent_td3 import export_policy
+
+    if not args.run.is_dir():
+        raise FileNotFoundError(f"run folder {str(args.run)!r} does not exist")
+    if (args.run / "dagger.json").is_file():
+        algo, method, model_path = "rtd3", "dagger", args.run / "model.zip"
+        lines = dagger_provenance(args.run, args.name)
+    elif (args.run / "run.json").is_file():
+        meta = json.loads((args.run / "run.json").read_text())
+        algo = method = meta["settings"]["algo"]
+        model_path = args.run / f"stage{args.stage}" / "model.zip"
+        lines = curriculum_provenance(args.run, args.name, args.stage, meta)
+    else:
+        raise FileNotFoundError(f"{args.run} holds neither run.json (sb3_plume train) nor dagger.json "
+                                "(sb3_plume dagger)")
+    if not model_path.is_file():
+        raise FileNotFoundError(f"model {str(model_path)!r} does not exist (--stage {args.stage}?)")
+    evaluation = None
+    if args.evaluation is not None:  # read and checked before anything is written
+        evaluation = json.loads(args.evaluation.read_text())
+        table = table_lines(evaluation, method, str(model_path))
+    model = load_model(algo, str(model_path))
+    folder = export_policy(model, args.out or default_out(args.name), env_id=PLUME_TRACKING_ID)
+    if evaluation is not None:
+        lines += ["", *table]
+    if args.note:
+        lines += ["", args.note]
+    observation = getattr(model, "observation_env_kwargs", None)
+    if observation:  # recorded by the training commands; the manifest carries it
+        lines += ["", f"Observation: env keywords `{json.dumps(observation)}` (in `manifest.json`; `sb3_plume "
+                  "evaluate` applies them). Your own env needs the same: "
+                  f"`gym.make('{PLUME_TRACKING_ID}', **{observation!r})`."]
+    lines += ["", f"Use: `sb3_plume evaluate --method {method} --model {folder} --zeta 5`, or "
+              f"`sb3_plume.recurrent_td3.load_exported_policy({str(folder)!r})` for the policy.", ""]
+    (folder / "README.md").write_text("\n".join(lines))
+    print(f"wrote {folder}")
+    return 0

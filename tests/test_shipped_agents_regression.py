@@ -1,0 +1,42 @@
+"""Each shipped agent keeps its behaviour: ten seeded Table-protocol trials per turbulence, pinned.
+
+The pins were measured with the weights and env of this commit. The success count must not fall, and the mean
+search time stays within 10 % (trajectories move a little between CPUs: fp32 kernels differ, e.g. AVX2 vs AVX-512;
+a changed env or weights move it far more). A deliberate change of agent or env re-measures the pins.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from sb3_plume import pretrained
+from sb3_plume.experiments.evaluation import EvaluationConfig, evaluate
+from sb3_plume.experiments.policies import PolicySpec
+
+#: (agent, method, zeta) -> (successes of 10, mean search time s, or None without successes).
+PINS: dict[tuple[str, str, float], tuple[int, float | None]] = {
+    ("rtd3_plume", "rtd3", 2.0): (9, 105.6),
+    ("rtd3_plume", "rtd3", 5.0): (7, 234.3),
+    ("rtd3_dagger_plume", "dagger", 2.0): (10, 96.6),
+    ("rtd3_dagger_plume", "dagger", 5.0): (10, 130.6),
+    ("rtd3_dagger_plume_zeta2to5", "dagger", 2.0): (10, 94.8),
+    ("rtd3_dagger_plume_zeta2to5", "dagger", 5.0): (10, 132.1),
+    ("td3_plume", "td3", 2.0): (8, 118.2),
+    ("td3_plume", "td3", 5.0): (7, 123.0),
+    ("rdpg_plume", "rdpg", 2.0): (0, None),
+    ("rdpg_plume", "rdpg", 5.0): (6, 160.2),
+}
+
+
+def test_every_shipped_agent_is_pinned():
+    assert {name for name, _, _ in PINS} == set(pretrained.available())
+
+
+@pytest.mark.parametrize(("name", "method", "zeta"), sorted(PINS))
+def test_shipped_agent_keeps_its_table_behaviour(name, method, zeta):
+    successes, mean_time = PINS[(name, method, zeta)]
+    config = EvaluationConfig(episodes=10, zeta=zeta, seed=0, workers=1, progress=False, keep_trajectories=False)
+    result = evaluate(PolicySpec(method, model_path=f"pretrained:{name}"), config, method=method)
+    assert result.successes >= successes, f"{name} at zeta {zeta}: {result.successes}/10, pinned {successes}/10"
+    if mean_time is not None:
+        assert result.mean_search_time == pytest.approx(mean_time, rel=0.10)

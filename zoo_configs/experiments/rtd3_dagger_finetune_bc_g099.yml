@@ -1,0 +1,46 @@
+# Experiment (docs/experiments/imitation.md): RL fine-tuning of a DAgger-taught actor, anchored by cloning, at gamma
+# 0.99: rtd3_dagger_finetune_bc.yml with one change. At gamma 0.95 a timeout 100 steps away costs 100 * 0.95^100
+# = 0.6 now, so the critic barely tells a policy that loses the plume from one that keeps it; at 0.99, 37.
+# The base: rtd3_dagger_finetune.yml (critic-only warm-up, actor lr 10x lower) plus surge-cast's own episodes in every
+# stage's env as demonstrations, a quarter of every batch, with a behaviour-cloning term of weight 1.0 on them
+# (TD3+BC's normalised actor loss), so the actor stays near the navigator it was taught while the critic
+# pulls it. `sb3_plume train` only (rl-zoo3 has no demonstrations).
+sb3_plume/PlumeTracking-v0:
+  n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
+  policy: MlpLstmPolicy
+  policy_kwargs: "dict(net_arch=[64], features_dim=64, rnn_hidden_size=64, share_critic_rnn=True)"
+  env_kwargs:
+    zeta: 2.0                  # stage 1; `sb3_plume train` sets 2, 3, 4, 5 per stage
+    max_episode_seconds: 200   # T = 200 s in training
+    timeout_is_terminal: true  # the time limit is a -100 failure, no bootstrap (the paper)
+    # NOT the paper (+1): with +1 per detection, staying in the plume (~1 / (1 - gamma)) outweighs the +100
+    # of a source more than ~22 steps away at gamma 0.9; with 0.1 and gamma 0.95 homing wins up to ~76 steps.
+    detection_reward: 0.1
+  n_envs: 8                    # 8 robots stepped as one batch (PlumeTrackingVecEnv)
+  train_freq: [16, "step"]     # learn every 16 batched steps (128 transitions, ~1 episode)
+  gradient_steps: 1            # placeholder: gradient_steps_per_episode decides
+  gradient_steps_per_episode: 4
+  sequence_length: 48          # 48-step training windows ...
+  burn_in: 16                  # ... after 16 memory warm-up steps
+  batch_size: 64               # windows per update
+  autocast_dtype: auto         # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32; fp32 heads
+  max_grad_norm: null          # no clipping
+  learning_rate: !!float 1e-3
+  buffer_size: 1000000
+  gamma: 0.99                  # PROBE (recipe: 0.95)
+  tau: 0.01
+  reuse_critic_memory: true
+  actor_regularization: 0.001  # NOT in the paper: penalise squared pre-tanh actions
+  policy_delay: 1
+  target_policy_noise: 0.111
+  target_noise_clip: 0.111
+  noise_type: normal
+  noise_std: 0.111
+  learning_starts: 145000      # rl-zoo3 only; `sb3_plume train` counts the warm-up in episodes
+  actor_lr_scale: 0.1          # PROBE: actor lr 1e-4, critics 1e-3
+  critic_warmup_steps: 2000    # PROBE: critics only for the first 2000 updates (~500 episodes)
+  demonstration_fraction: 0.25 # PROBE: a quarter of every batch from the demonstrations ...
+  bc_weight: 1.0               # ... cloned with weight 1 (TD3+BC's normalised Q term)
+  demonstrations:              # PROBE: surge-cast episodes in every stage's env, no pretraining
+    method: surge-cast
+    episodes: 500

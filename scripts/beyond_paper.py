@@ -1,7 +1,7 @@
 """Every shipped agent and hand-coded method on conditions the paper did not test, in one results file.
 
     python scripts/beyond_paper.py [--episodes 50] [--methods rtd3 surge-cast infotaxis moth] \
-        [--model rtd3=pretrained:rtd3_plume] [--workers 2] [--seed 500]
+        [--model dagger=pretrained:rtd3_dagger_plume] [--workers 2] [--seed 500]
 
 Conditions (``CONDITIONS``): the Table start and source at other turbulence (zeta 3, 4, 6, 7), random
 starts and sources at zeta 2, 5 and 6, other fixed starts and sources, mean winds turned by 30 and

@@ -84,3 +84,19 @@ def test_runs_rows_find_each_algorithm_and_its_last_stage(tmp_path: Path) -> Non
     assert rtd3.models[2] == str(tmp_path / "rtd3_seed2" / "stage3" / "model.zip")
     with pytest.raises(FileNotFoundError, match="no trained runs"):
         runs_rows(tmp_path / "notes")
+
+
+def test_paired_difference_counts_successes_and_its_interval_excludes_zero_only_for_a_real_gap():
+    from sb3_plume.experiments.aggregate import paired_difference
+
+    rng = np.random.default_rng(0)
+    base = (rng.random(600) < 0.8).astype(int)
+    better = base.copy()
+    better[np.flatnonzero(base == 0)[:40]] = 1  # 40 more successes on the same trials
+    diff, low, high = paired_difference(better, base)
+    assert diff == 40 and 0 < low < 40 < high
+    noisy = (rng.random(600) < 0.8).astype(int)  # another draw of the same agent: no real gap
+    diff, low, high = paired_difference(noisy, base)
+    assert low < 0 < high
+    with pytest.raises(ValueError, match="equally long"):
+        paired_difference([1, 0], [1])

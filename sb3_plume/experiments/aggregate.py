@@ -66,3 +66,17 @@ def seed_statistics(values: Sequence[float], confidence: float = 0.95, resamples
     data = np.asarray(values, dtype=float)
     low, high = bootstrap_interval(data, confidence, resamples, seed)
     return SeedStatistics(tuple(float(v) for v in data), float(data.mean()), float(data.std()), low, high, confidence)
+
+
+def paired_difference(first: Sequence[float], second: Sequence[float], confidence: float = 0.95,
+                      resamples: int = BOOTSTRAP_RESAMPLES, seed: int = 0) -> tuple[float, float, float]:
+    """Total of ``first - second`` over paired trials (the same trial seeds for both), with a percentile bootstrap
+    interval over the trials: (difference, low, high). For successes (0/1) it is the difference in successes; an
+    interval that excludes 0 is what a claim that one agent is ahead needs."""
+    a, b = np.asarray(first, dtype=float), np.asarray(second, dtype=float)
+    if a.shape != b.shape or a.ndim != 1 or a.size == 0:
+        raise ValueError(f"need two equally long non-empty lists of paired trials, got {a.shape} and {b.shape}")
+    differences = a - b
+    low, high = bootstrap_interval(differences, confidence, resamples, seed)
+    return float(differences.sum()), low * differences.size, high * differences.size
+

@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from sb3_plume.experiments.aggregate import paired_difference
 from sb3_plume.experiments.evaluation import EvaluationConfig, evaluate
 from sb3_plume.experiments.policies import NAVIGATOR_METHODS, PolicySpec, navigator_arguments
 
@@ -65,8 +66,27 @@ def validate_model(method: str, model: str, protocol: ValidationProtocol, worker
                                   keep_trajectories=False)
         result = evaluate(spec, config, method=method)
         cells[cell_name(zeta, angle)] = {"successes": result.successes, "episodes": result.episodes,
-                                         "mean_search_time": result.mean_search_time, "diverged": result.diverged}
+                                         "mean_search_time": result.mean_search_time, "diverged": result.diverged,
+                                         # per trial, in trial-seed order: what paired comparisons resample
+                                         "outcomes": [int(trial.success) for trial in result.trials]}
     return cells
+
+
+def paired_lines(entries: list[dict[str, Any]], chosen: str) -> list[str]:
+    """Each other model's difference in successes from the chosen one over the same trials, with its 95 % paired
+    bootstrap interval (all cells together)."""
+    def outcomes(entry):
+        return [o for cell in entry["cells"].values() for o in cell["outcomes"]]
+
+    best = next(e for e in entries if e["model"] == chosen)
+    lines = []
+    for entry in entries:
+        if entry is best:
+            continue
+        diff, low, high = paired_difference(outcomes(entry), outcomes(best))
+        lines.append(f"- `{entry['model']}` − chosen: {diff:+.0f} successes (95 % paired bootstrap interval "
+                     f"{low:+.1f} to {high:+.1f}{'' if low > 0 or high < 0 else ', includes 0'})")
+    return lines
 
 
 def selection_score(cells: dict[str, dict[str, Any]]) -> tuple[int, float]:
@@ -82,7 +102,7 @@ def validation_markdown(entries: list[dict[str, Any]], protocol: ValidationProto
     return "\n".join(["# Validation protocol (agent selection)", "", f"Command: `{command}`", "",
                       protocol.describe(), "", f"| model | {header} |", "|---|" + "---|" * len(protocol.cells()),
                       *rows, "", f"Chosen (most successes over the cells, then the shortest mean time): `{chosen}`.",
-                      ""])
+                      "", *paired_lines(entries, chosen), ""])
 
 
 def format_cells(cells: dict[str, dict[str, Any]]) -> str:

@@ -113,3 +113,20 @@ def test_an_env_without_privileged_state_is_a_clear_error():
                          policy_kwargs=dict(features_dim=8, rnn_hidden_size=8, net_arch=[8], privileged_state_dim=2))
     with pytest.raises(ValueError, match=r"info\['privileged_state'\]"):
         model.learn(20)
+
+
+def test_the_plume_env_batched_feeds_its_privileged_state_to_the_buffer():
+    """PlumeTrackingVecEnv under a VecMonitor (how training runs): the stored s_t are the env's, clock included."""
+    from sb3_plume.envs.task import PRIVILEGED_STATE_NAMES
+    from sb3_plume.experiments.training import make_training_env
+
+    env = make_training_env(2.0, seed=0, env_kwargs={"max_episode_seconds": 60}, n_envs=2)
+    model = RecurrentTD3("MlpLstmPolicy", env, learning_starts=10**9, train_freq=(8, "step"), seed=0,
+                         policy_kwargs=dict(net_arch=[8], features_dim=8, rnn_hidden_size=8,
+                                            privileged_state_dim=len(PRIVILEGED_STATE_NAMES)))
+    model.learn(120)
+    buffer, rows = model.replay_buffer, model.replay_buffer.pos
+    time_left = buffer.states[:rows, :, PRIVILEGED_STATE_NAMES.index("time_left")]
+    following = buffer.next_states[:rows, :, PRIVILEGED_STATE_NAMES.index("time_left")]
+    np.testing.assert_allclose(time_left - following, 1 / 60, atol=1e-5)  # one 1-s step of a 60-s episode
+    assert np.all((time_left > 0) & (time_left <= 1))

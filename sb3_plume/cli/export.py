@@ -70,8 +70,13 @@ def run(args: argparse.Namespace) -> int:
         lines += ["", f"Observation: env keywords `{json.dumps(observation)}` (in `manifest.json`; `sb3_plume "
                   "evaluate` applies them). Your own env needs the same: "
                   f"`gym.make('{PLUME_TRACKING_ID}', **{observation!r})`."]
-    lines += ["", f"Use: `sb3_plume evaluate --method {method} --model {folder} --zeta 5`, or "
-              f"`sb3_plume.recurrent_td3.load_exported_policy({str(folder)!r})` for the policy.", ""]
+    shipped = folder.resolve().parent == default_out(args.name).resolve().parent and folder.parent.name == "pretrained"
+    if shipped:  # inside the package: the name users load it by
+        lines += ["", f"Use: `sb3_plume evaluate --method {method} --model pretrained:{args.name} --zeta 5`, or "
+                  f"`sb3_plume.pretrained.load({args.name!r})` for the policy.", ""]
+    else:
+        lines += ["", f"Use: `sb3_plume evaluate --method {method} --model {folder} --zeta 5`, or "
+                  f"`sb3_plume.recurrent_td3.load_exported_policy({str(folder)!r})` for the policy.", ""]
     (folder / "README.md").write_text("\n".join(lines))
     print(f"wrote {folder}")
     return 0

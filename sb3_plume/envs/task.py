@@ -272,10 +272,16 @@ class PlumeTask:
         self.stage_zeta[ids] = float(zeta)
         self.sim.configure(list(ids), zeta=float(zeta))
 
+    def presearch_outcome(self, i: int) -> bool | None:
+        """How robot ``i``'s pre-search ended its episode: True at the source, False out of time, None when the
+        agent has to act. The one rule for training resets, the evaluation and DAgger's rollouts."""
+        if self._at_source(np.array([i]))[0]:
+            return True
+        return False if self.time[i] >= self.task.max_episode_seconds - 1e-9 else None
+
     def presearch_ended(self, i: int) -> bool:
-        """Whether robot ``i``'s pre-search ended its episode: at the source, or out of time."""
-        ids = np.array([i])
-        return bool(self._at_source(ids)[0]) or self.time[i] >= self.task.max_episode_seconds - 1e-9
+        """Whether robot ``i``'s pre-search ended its episode (see :meth:`presearch_outcome`)."""
+        return self.presearch_outcome(i) is not None
 
     def _start_episode(self, i: int, rng: np.random.Generator, options: dict[str, Any]) -> None:
         cfg, task = self.plume_config, self.task

@@ -192,10 +192,7 @@ def presearch_outcome(env, info: dict[str, Any]) -> bool | None:
     for DAgger's rollouts."""
     if "distance_to_source" not in info:
         return None
-    task = env.unwrapped.task.task
-    if info["distance_to_source"] < task.success_radius:
-        return True
-    return False if info["time"] >= task.max_episode_seconds - 1e-9 else None
+    return env.unwrapped.task.presearch_outcome(0)
 
 
 def run_trial(env, policy: Policy, config: EvaluationConfig, index: int, seed: int) -> TrialRecord:

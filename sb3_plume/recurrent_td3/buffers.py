@@ -14,6 +14,15 @@ from stable_baselines3.common.vec_env import VecNormalize
 from sb3_plume.recurrent_td3.type_aliases import EpisodicReplayBufferSamples
 
 
+def privileged_states(infos: list[dict[str, Any]]) -> np.ndarray:
+    """``info["privileged_state"]`` of each env, stacked (n_envs, K); ``ValueError`` if an env gives none."""
+    try:
+        return np.stack([np.asarray(info["privileged_state"], dtype=np.float32) for info in infos])
+    except KeyError:
+        raise ValueError("privileged_state_dim > 0 needs the env to put its privileged state in "
+                         "info['privileged_state'], at reset and at every step") from None
+
+
 def concat_samples(first: EpisodicReplayBufferSamples,
                    second: EpisodicReplayBufferSamples) -> EpisodicReplayBufferSamples:
     """Two batches of (N, L, ·) sequences as one, the shorter padded with zeros (and a zero mask) to the longer."""
@@ -175,11 +184,7 @@ class EpisodicReplayBuffer(ReplayBuffer):
         """Write s_t (set before) and s_{t+1} (from ``infos``) at the row ``add`` is about to fill."""
         if self._current_states is None:
             raise ValueError(f"privileged_state_dim={self.privileged_state_dim}: call set_current_states before add")
-        try:
-            following = np.stack([np.asarray(info["privileged_state"], dtype=np.float32) for info in infos])
-        except KeyError:
-            raise ValueError("privileged_state_dim > 0 needs the env to put its privileged state in "
-                             "info['privileged_state'] at every step") from None
+        following = privileged_states(infos)
         if following.shape != (self.n_envs, self.privileged_state_dim):
             raise ValueError(f"info['privileged_state'] must hold {self.privileged_state_dim} values, got "
                              f"{following.shape[1:]}")

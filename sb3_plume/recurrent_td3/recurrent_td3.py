@@ -24,7 +24,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule, TrainFreq, TrainFrequencyUnit
 from stable_baselines3.common.utils import polyak_update
 
-from sb3_plume.recurrent_td3.buffers import EpisodicReplayBuffer, concat_samples
+from sb3_plume.recurrent_td3.buffers import EpisodicReplayBuffer, concat_samples, privileged_states
 from sb3_plume.recurrent_td3.policies import MlpLstmPolicy
 from sb3_plume.recurrent_td3.recurrent_policy import RecurrentTD3Policy
 from sb3_plume.recurrent_td3.type_aliases import Demonstration, EpisodicReplayBufferSamples, TorchRNNStates
@@ -330,12 +330,7 @@ class RecurrentTD3(TD3):
     def _reset_states(self) -> np.ndarray:
         """Privileged states of the envs' first observations (their reset infos), (n_envs, K)."""
         assert self.env is not None
-        infos = self.env.unwrapped.reset_infos
-        try:
-            return np.stack([np.asarray(info["privileged_state"], dtype=np.float32) for info in infos])
-        except KeyError:
-            raise ValueError("privileged_state_dim > 0 needs the env to put its privileged state in "
-                             "info['privileged_state'], at reset and at every step") from None
+        return privileged_states(self.env.unwrapped.reset_infos)
 
     # --- collection ----------------------------------------------------------------------------
 
@@ -407,8 +402,9 @@ class RecurrentTD3(TD3):
         # The off-policy loop does not maintain episode starts; the next action resets memory here.
         self._last_episode_starts = dones
         if self.privileged_state_dim:
-            # The state after the step, or the next episode's first where the env reset itself.
-            following = np.stack([np.asarray(info["privileged_state"], dtype=np.float32) for info in infos])
+            # The state after the step (what the buffer just stored), or the next episode's first where the env
+            # reset itself.
+            following = replay_buffer.next_states[(replay_buffer.pos - 1) % replay_buffer.buffer_size].copy()
             if np.any(dones):
                 following = np.where(np.asarray(dones)[:, None], self._reset_states(), following)
             self._last_states = following

@@ -144,6 +144,7 @@ def test_the_curriculum_replays_the_earlier_stages_zetas(tmp_path):
     ({"stage_warmup": "noise"}, "must be one of"),
     ({"replay_earlier_zetas": 1.5}, r"must be a probability in \[0, 1\]"),
     ({"keep_replay_buffer": "yes"}, "must be true or false"),
+    ({"init_from_networks": "critic"}, r"init_from_networks='critic' must be one of \('all', 'actor'\)"),
 ])
 def test_bad_curriculum_options_are_named(section, message):
     with pytest.raises(ValueError, match=message):

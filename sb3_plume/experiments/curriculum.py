@@ -134,7 +134,10 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         state["episodes_before"] = 0
         if settings.init_from is not None and stage == settings.stages()[0]:
             state["initialized_from"] = init_from_weights(model, settings.init_from, settings.algo, settings.device,
-                                                          observation_env_kwargs(env_kwargs))
+                                                          observation_env_kwargs(env_kwargs),
+                                                          networks=options.init_from_networks)
+            if getattr(model, "anchor_weight", 0.0) > 0:
+                model.set_anchor_policy()  # the loaded actor is what anchor_weight keeps the actor near
         elif stage > 1:
             previous = stage_dir(settings, stage - 1)
             if not (previous / "model.zip").is_file():
@@ -167,10 +170,11 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         resumed = "rng" in state
         state["demonstrations"] = add_stage_demonstrations(model, hyperparams["demonstrations"],
                                                            {**env_kwargs, "zeta": zeta}, seed, pretrain=not resumed)
+    continues_policy = stage > 1 or (settings.init_from is not None and stage == settings.stages()[0])
     curriculum = CurriculumStageCallback(stage, zeta, settings.stage_episodes(stage),
                                          settings.warmup_episodes(stage), state.get("stage_episodes", 0),
                                          state.get("episodes_log"), progress=settings.progress,
-                                         warmup_with_policy=stage > 1 and options.stage_warmup == "policy")
+                                         warmup_with_policy=continues_policy and options.stage_warmup == "policy")
     eval_zeta = zeta if settings.eval_zeta is None else settings.eval_zeta
     evaluation = TableEvalCallback(curriculum, settings.eval_every, settings.eval_episodes, eval_zeta,
                                    seed=settings.seed,
@@ -262,12 +266,13 @@ def add_stage_demonstrations(model: BaseAlgorithm, config: dict[str, Any], env_k
 
 
 def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
-                      observation: dict[str, Any] | None = None) -> str:
+                      observation: dict[str, Any] | None = None, networks: str = "all") -> str:
     """Load the weights of ``source`` into ``model`` (fine-tuning); return where they came from.
 
     A saved model ``.zip`` brings its optimizer states as well; an export folder or ``pretrained:NAME``
     holds the policy alone, so the optimizers start fresh. The architectures must match the config, and so must
-    the observation's env keywords (``observation``) where ``source`` recorded its own.
+    the observation's env keywords (``observation``) where ``source`` recorded its own. ``networks="actor"``
+    loads the actor and its target alone (no optimizer state): the config's critics start fresh and may differ.
     """
     from stable_baselines3.common.save_util import load_from_zip_file
 
@@ -293,7 +298,9 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
         if observation is not None and recorded is not None and dict(recorded) != dict(observation):
             raise ValueError(f"it was trained on the observation {dict(recorded)}, this config's env gives "
                              f"{dict(observation)} (set those env keywords in the config or with --env-kwarg)")
-        if is_export:
+        if networks == "actor":
+            load_actor_weights(model, weights["policy"] if "policy" in weights else weights)
+        elif is_export:
             model.policy.load_state_dict(weights)
         else:
             model.set_parameters(weights, exact_match=True, device=device)
@@ -302,6 +309,19 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
         detail = "; ".join(str(exc).strip().splitlines()[:2])
         raise ValueError(f"init_from={source!r} does not fit the networks of this config: {detail}") from exc
     return str(source)
+
+
+def load_actor_weights(model: BaseAlgorithm, policy_weights: dict[str, Any]) -> None:
+    """Load the actor and actor-target tensors of a policy ``state_dict`` into ``model``'s policy, nothing else."""
+    parts = ("actor.", "actor_target.")
+    actor = {k: v for k, v in policy_weights.items() if k.startswith(parts)}
+    if not actor:
+        raise KeyError("it holds no actor weights (keys starting with 'actor.')")
+    missing, unexpected = model.policy.load_state_dict(actor, strict=False)
+    missing_actor = [k for k in missing if k.startswith(parts)]
+    if missing_actor or unexpected:
+        raise KeyError(f"its actor does not match this config's: missing {missing_actor[:3]}, unexpected "
+                       f"{unexpected[:3]}")
 
 
 def _buffer_size(model) -> int | None:

@@ -43,6 +43,7 @@ TRAIN_ONLY_KEYS = frozenset({"demonstrations", "curriculum"})
 #: Ways a stage k > 1 begins: "random" (the paper: uniformly random actions, no updates) or "policy" (the loaded
 #: policy with its exploration noise, no updates, so the fresh data comes from what was learnt).
 STAGE_WARMUPS = ("random", "policy")
+INIT_FROM_NETWORKS = ("all", "actor")
 
 
 @dataclass(frozen=True)
@@ -55,16 +56,20 @@ class CurriculumOptions:
     :param episodes: episodes of stages 1-4, used when ``--episodes`` is not given (None: the paper's 10K each)
     :param keep_replay_buffer: stage k > 1 starts with stage k - 1's replay buffer (saved at its end) instead of
         an empty one
-    :param stage_warmup: how stage k > 1's warm-up episodes act: "random" (the paper) or "policy"
-        (recurrent algorithms only)
+    :param stage_warmup: how the warm-up episodes of a stage that continues a trained policy (stage k > 1, or the
+        first stage of an ``--init-from`` call) act: "random" (the paper) or "policy" (recurrent algorithms only)
     :param replay_earlier_zetas: probability that an episode of stage k > 1 draws its zeta uniformly among the
         earlier stages' instead of the stage's own
+    :param init_from_networks: what ``--init-from`` loads: "all" (actor and critics, and a saved model's optimizer
+        states) or "actor" (the actor and its target; fresh critics, e.g. privileged ones for an actor taught
+        without them)
     """
 
     episodes: tuple[int, ...] | None = None
     keep_replay_buffer: bool = False
     stage_warmup: str = "random"
     replay_earlier_zetas: float = 0.0
+    init_from_networks: str = "all"
 
     @classmethod
     def from_config(cls, section: Any) -> CurriculumOptions:
@@ -89,6 +94,9 @@ class CurriculumOptions:
             raise ValueError(f"curriculum.keep_replay_buffer={options.keep_replay_buffer!r} must be true or false")
         if options.stage_warmup not in STAGE_WARMUPS:
             raise ValueError(f"curriculum.stage_warmup={options.stage_warmup!r} must be one of {STAGE_WARMUPS}")
+        if options.init_from_networks not in INIT_FROM_NETWORKS:
+            raise ValueError(f"curriculum.init_from_networks={options.init_from_networks!r} must be one of "
+                             f"{INIT_FROM_NETWORKS}")
         p = options.replay_earlier_zetas
         if isinstance(p, bool) or not isinstance(p, int | float) or not 0.0 <= p <= 1.0:
             raise ValueError(f"curriculum.replay_earlier_zetas={p!r} must be a probability in [0, 1]")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import copy
 import functools
 import io
 import math
@@ -146,6 +147,14 @@ class RecurrentTD3(TD3):
         actor target frozen): a fresh critic's gradient is noise, and following it would undo a pretrained
         actor. Counted over the model's life (``_n_updates``, pretraining updates included), so later
         stages of a curriculum are not warmed up again
+    :param anchor_weight: Weight of a term that keeps the actor near an anchor policy on every replayed loss step:
+        the squared distance between its action and the anchor's (the actor as :meth:`set_anchor_policy` froze it,
+        e.g. one taught by DAgger), TD3+BC style, so with it the Q term is divided by the batch's mean |Q|. RL
+        fine-tuning of an imitation agent: the actor follows the critic where the critic's gradient is stronger
+        than the pull back to what it was taught. 0: none
+    :param anchor_decay_steps: The anchor's weight falls linearly from ``anchor_weight`` to 0 over this many actor
+        updates after the critic warm-up (0: it stays at ``anchor_weight``); from then on the actor loss is TD3's
+        own (Adam makes the step sizes of the normalised and the plain Q term alike)
     :param n_step: Critic targets over n steps: y_t = sum_{k<m} gamma^k r_{t+k} + gamma^m Q'(o_{t+m}, h_{t+m}), with
         m = min(n, steps left in the replayed sequence), cut at the episode's end (no bootstrap after a terminal
         step) and at the end of the training window (where the window's last next-memory is the bootstrap). 1:
@@ -197,6 +206,8 @@ class RecurrentTD3(TD3):
         demonstration_buffer_size: int = 200_000,
         actor_lr_scale: float = 1.0,
         critic_warmup_steps: int = 0,
+        anchor_weight: float = 0.0,
+        anchor_decay_steps: int = 0,
         n_step: int = 1,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -274,6 +285,17 @@ class RecurrentTD3(TD3):
             raise ValueError(f"critic_warmup_steps={critic_warmup_steps!r} must be an integer >= 0")
         self.actor_lr_scale = float(actor_lr_scale)
         self.critic_warmup_steps = int(critic_warmup_steps)
+        if isinstance(anchor_weight, bool) or not (isinstance(anchor_weight, numbers.Real) and anchor_weight >= 0.0
+                                                   and math.isfinite(anchor_weight)):
+            raise ValueError(f"anchor_weight={anchor_weight!r} must be a finite number >= 0")
+        if isinstance(anchor_decay_steps, bool) or not (isinstance(anchor_decay_steps, numbers.Integral)
+                                                        and anchor_decay_steps >= 0):
+            raise ValueError(f"anchor_decay_steps={anchor_decay_steps!r} must be an integer >= 0")
+        self.anchor_weight = float(anchor_weight)
+        self.anchor_decay_steps = int(anchor_decay_steps)
+        # The frozen anchor actor (set_anchor_policy): its weights travel with the model, the module is rebuilt.
+        self._anchor_weights: dict[str, th.Tensor] | None = None
+        self._anchor_actor: th.nn.Module | None = None
         if isinstance(n_step, bool) or not isinstance(n_step, numbers.Integral) or not 1 <= n_step <= 1000:
             raise ValueError(f"n_step={n_step!r} must be an integer in [1, 1000]")
         self.n_step = int(n_step)
@@ -342,6 +364,9 @@ class RecurrentTD3(TD3):
         tb_log_name: str = "run",
         progress_bar: bool = False,
     ) -> tuple[int, BaseCallback]:
+        if getattr(self, "anchor_weight", 0.0) > 0 and getattr(self, "_anchor_weights", None) is None:
+            raise ValueError(f"anchor_weight={self.anchor_weight} needs an anchor policy: call set_anchor_policy() "
+                             "after loading the actor to keep near (sb3_plume train does so with --init-from)")
         env_is_reset = reset_num_timesteps or self._last_obs is None
         if env_is_reset and self.replay_buffer is not None:
             # A reset env starts new episodes: close the running ones so they are not glued together.
@@ -410,6 +435,29 @@ class RecurrentTD3(TD3):
             self._last_states = following
 
     # --- training ------------------------------------------------------------------------------
+
+    def set_anchor_policy(self) -> None:
+        """Freeze a copy of the current actor as the anchor that ``anchor_weight`` pulls the actor towards."""
+        self._anchor_weights = {k: v.detach().cpu().clone() for k, v in self.actor.state_dict().items()}
+        self._anchor_actor = None
+
+    def _anchor(self) -> th.nn.Module:
+        """The anchor actor, rebuilt from its weights after a load."""
+        if self._anchor_actor is None:
+            assert self._anchor_weights is not None
+            anchor = copy.deepcopy(self.actor)
+            anchor.load_state_dict(self._anchor_weights)
+            anchor.requires_grad_(False)
+            anchor.eval()
+            self._anchor_actor = anchor
+        return self._anchor_actor
+
+    def current_anchor_weight(self) -> float:
+        """``anchor_weight`` after its linear decay over the actor updates past the critic warm-up."""
+        if self.anchor_weight == 0.0 or self.anchor_decay_steps == 0:
+            return self.anchor_weight
+        actor_updates = max(0, self._n_updates - self.critic_warmup_steps) // max(1, self.policy_delay)
+        return self.anchor_weight * max(0.0, 1.0 - actor_updates / self.anchor_decay_steps)
 
     def _update_learning_rate(self, optimizers: list[th.optim.Optimizer] | th.optim.Optimizer) -> None:
         # SB3's version gives every param group the same lr; keep the RNN groups' relative scale and the
@@ -644,7 +692,9 @@ class RecurrentTD3(TD3):
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
 
-        actor_losses, critic_losses, critic_norms, actor_norms, pre_action_sizes, bc_losses = [], [], [], [], [], []
+        actor_losses, critic_losses, critic_norms, actor_norms, pre_action_sizes = [], [], [], [], []
+        bc_losses: list[float] = []
+        anchor_losses: list[float] = []
         fp32 = self._fp32_memory
         for _ in range(gradient_steps):
             self._n_updates += 1
@@ -687,15 +737,31 @@ class RecurrentTD3(TD3):
                     q1 = self.critic.q1_forward(critic_input, actions, q1_memory).float()
                 self.critic.requires_grad_(True)
                 actor_loss = -(q1 * data.mask).sum() / n_real_steps
-                if self.bc_weight > 0 and is_demo is not None:
-                    # TD3+BC: the Q term in units of the batch's mean |Q|, so bc_weight means the same at any
-                    # reward scale; the cloning term only on the expert's loss steps.
+                cloning = self.bc_weight > 0 and is_demo is not None
+                anchor_weight = self.current_anchor_weight() if self._anchor_weights is not None else 0.0
+                if cloning or anchor_weight > 0:
+                    # TD3+BC: the Q term in units of the batch's mean |Q|, so the weights mean the same at any
+                    # reward scale.
                     q_scale = ((q1.abs() * data.mask).sum() / n_real_steps).detach().clamp(min=1e-6)
+                    actor_loss = actor_loss / q_scale
+                if cloning:
+                    # The cloning term only on the expert's loss steps.
                     demo_mask = data.mask * is_demo[None, :]
                     squared_error = ((actions - data.actions) ** 2).sum(dim=-1)
                     bc_loss = (squared_error * demo_mask).sum() / demo_mask.sum().clamp(min=1)
-                    actor_loss = actor_loss / q_scale + self.bc_weight * bc_loss
+                    actor_loss = actor_loss + self.bc_weight * bc_loss
                     bc_losses.append(bc_loss.item())
+                if anchor_weight > 0:
+                    # The anchor's own memory of the replayed history, and its action at every loss step.
+                    anchor = self._anchor()
+                    with th.no_grad():
+                        with self._rnn_precision():
+                            anchor_memory = anchor.memory_sequence(data.observations, data.actions, fp32)[:-1]
+                        with self._head_precision():
+                            anchor_actions = anchor(data.observations, anchor_memory).float()
+                    anchor_loss = (((actions - anchor_actions) ** 2).sum(dim=-1) * data.mask).sum() / n_real_steps
+                    actor_loss = actor_loss + anchor_weight * anchor_loss
+                    anchor_losses.append(anchor_loss.item())
                 if self.actor_regularization > 0:
                     # Keeps the actor off the flat ends of its tanh, where its gradient vanishes for good.
                     penalty = ((pre_actions**2).sum(dim=-1) * data.mask).sum() / n_real_steps
@@ -719,6 +785,9 @@ class RecurrentTD3(TD3):
             self.logger.record("train/actor_pre_tanh_abs", np.mean(pre_action_sizes))
         if bc_losses:
             self.logger.record("train/bc_loss", np.mean(bc_losses))
+        if anchor_losses:
+            self.logger.record("train/anchor_loss", np.mean(anchor_losses))
+            self.logger.record("train/anchor_weight", self.current_anchor_weight())
 
     # --- saving --------------------------------------------------------------------------------
 
@@ -762,4 +831,4 @@ class RecurrentTD3(TD3):
         # The live memory belongs to the running episodes, not to the model (as in sb3-contrib).
         # Demonstrations are training data, like the replay buffer (SB3 excludes that too).
         return [*super()._excluded_save_params(), "_last_rnn_states", "_grad_scaler", "demonstration_buffer",
-                "_last_states"]
+                "_last_states", "_anchor_actor"]

@@ -1,0 +1,49 @@
+# The paper's Recurrent TD3 settings (zoo_configs/rtd3.yml, 4 x 10K episodes) with one deviation: a curriculum
+# that keeps what it learnt (the replay buffer is kept across stages, later stages warm up with the loaded policy
+# instead of random actions, and a fifth of their episodes draw zeta from the earlier stages). Everything else is
+# the paper's (reward +1 per detection, gamma 0.9, the plain recurrent critic). Measures whether the forgetting
+# fix alone keeps zeta = 2 (docs/experiments/rl_recipe.md).
+sb3_plume/PlumeTracking-v0:
+  # rl-zoo3 only: one stage, ~10K episodes x ~145 agent steps (the pre-search zigzag is inside reset).
+  # `sb3_plume train` counts episodes instead (--episodes, the paper's 10K per stage).
+  n_timesteps: !!float 1.5e6
+  policy: MlpLstmPolicy
+  # Fig. 3: branch 1 (current obs) and branch 2 (Linear -> LSTM over the history) of 128 units, concat,
+  # one hidden layer of 128, output. Widths are not in the paper: 128 as in LSTM-TD3 / pomdp-baselines.
+  policy_kwargs: "dict(net_arch=[128], features_dim=128, rnn_hidden_size=128)"
+  env_kwargs:
+    zeta: 2.0                  # stage 1; `sb3_plume train` sets 2, 3, 4, 5 per stage
+    max_episode_seconds: 200   # T = 200 s in training
+    timeout_is_terminal: true  # the time limit is a -100 failure, no bootstrap (the paper)
+  learning_rate: !!float 1e-3  # not in the paper (LSTM-TD3 uses 1e-3)
+  buffer_size: 1000000         # transitions: ~6.9K episodes of ~145 steps (most of a stage)
+  # Speed levers (results/benchmarks.md). Sampling: 64 windows of 48 loss steps after a 16-step memory
+  # burn-in instead of N = 32 whole episodes zero-padded to the longest (~3,100 loss steps of ~4,600 real
+  # ones, every transition equally likely); the paper gives no batch size.
+  batch_size: 64
+  sequence_length: 48
+  burn_in: 16
+  autocast_dtype: auto         # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32
+  autocast_heads: true         # the MLP heads of the update in bf16 too (14 % faster updates at 128 units)
+  reuse_critic_memory: true    # the actor loss reuses Q1's memory of the critic pass (one RNN pass fewer)
+  max_grad_norm: null          # the paper clips nothing
+  n_envs: 8                    # 8 robots stepped as one batch (PlumeTrackingVecEnv), one policy pass per step
+  gamma: 0.9                   # the paper
+  tau: 0.01                    # the paper's rho = 0.99 read as polyak averaging: theta' <- 0.99 theta' + 0.01 theta
+  train_freq: [16, "step"]     # learn every 16 batched steps (128 transitions, ~1 episode) ...
+  gradient_steps: 1            # (placeholder: gradient_steps_per_episode decides)
+  gradient_steps_per_episode: 1  # ... with one learning step per collected episode (Algorithm 1)
+  policy_delay: 1              # Algorithm 1 updates the actor at every learning step
+  # sigma = c = 10: degrees of heading on the +-90 deg action range -> 10/90 = 0.111 in SB3's scaled [-1, 1]
+  target_policy_noise: 0.111   # target smoothing noise std, sigma
+  target_noise_clip: 0.111     # its clip, c
+  noise_type: normal           # exploration noise N(0, sigma) on the scaled action
+  noise_std: 0.111
+  # rl-zoo3 only: ~1K episodes of random actions (10% of a stage); `sb3_plume train` counts the warm-up
+  # in episodes (--warmup-fraction 0.1) and ignores this value.
+  learning_starts: 145000
+  curriculum:                  # `sb3_plume train` only: THE ONE DEVIATION from the paper
+    episodes: [10000, 10000, 10000, 10000]
+    keep_replay_buffer: true
+    stage_warmup: policy
+    replay_earlier_zetas: 0.2

@@ -23,8 +23,8 @@ PINS: dict[tuple[str, str, float], tuple[int, float | None]] = {
     ("rtd3_dagger_plume_zeta2to5", "dagger", 5.0): (10, 132.1),
     ("td3_plume", "td3", 2.0): (8, 118.2),
     ("td3_plume", "td3", 5.0): (7, 123.0),
-    ("rdpg_plume", "rdpg", 2.0): (0, None),
-    ("rdpg_plume", "rdpg", 5.0): (6, 160.2),
+    ("rdpg_plume", "rdpg", 2.0): (10, 82.2),
+    ("rdpg_plume", "rdpg", 5.0): (10, 110.9),
 }
 
 

@@ -4,7 +4,8 @@
 # - fresh twin critics that also read the privileged state (source, position, time left, zeta, walls), trained
 #   alone for the first updates on the student's own noisy rollouts (critic_warmup_steps);
 # - an actor that then follows them at a tenth of their learning rate, kept near the student it started as by an
-#   anchor term (TD3+BC's normalised loss) whose weight decays linearly to zero;
+#   anchor term (TD3+BC's normalised loss) of constant weight (one that decays to zero lets the actor fall apart:
+#   experiments/rtd3_dagger_rl_decaying_anchor.yml);
 # - the validation protocol's conditions in training: random sources, zeta drawn from [2, 6], the mean wind turned
 #   by up to 20 deg, 400-s episodes, and gamma 0.99 so that a timeout 100 steps ahead still counts (0.37 of it).
 sb3_plume/PlumeTracking-v0:
@@ -49,8 +50,8 @@ sb3_plume/PlumeTracking-v0:
   learning_starts: 145000      # rl-zoo3 only; `sb3_plume train` counts the warm-up in episodes
   actor_lr_scale: 0.1          # actor lr 1e-4, critics 1e-3
   critic_warmup_steps: 2000    # the critics alone for the first 2000 updates (~500 episodes)
-  anchor_weight: 1.0           # pull towards the DAgger student's actions ...
-  anchor_decay_steps: 8000     # ... falling linearly to 0 over the next 8000 updates (~2000 episodes)
+  anchor_weight: 1.0           # pull towards the DAgger student's actions, throughout
+  anchor_decay_steps: 0
   curriculum:                  # `sb3_plume train` only
     episodes: [3000, 3000, 3000, 3000]  # one stage is trained (--stage 1)
     init_from_networks: actor  # --init-from brings the actor; the privileged critics start fresh

@@ -7,7 +7,7 @@
    student instead (e.g. ``pretrained:rtd3_dagger_plume``);
 2. ``OUT/rl/``: ``sb3_plume train --stage 1`` with ``--rl-config`` (``zoo_configs/rtd3_dagger_rl.yml``: the
    student's actor, fresh privileged critics trained alone first, then the actor anchored to the student with a
-   decaying weight; random sources, zeta in [2, 6], turned winds, 400-s episodes), from the student's actor.
+   constant weight; random sources, zeta in [2, 6], turned winds, 400-s episodes), from the student's actor.
 
 The RL-fine-tuned agent is ``OUT/rl/stage1/model.zip`` (evaluate it with ``--method rtd3``, label "RL fine-tuned
 from DAgger"); OUT/finetune.json records the command with every option spelled out. ``--resume`` continues an

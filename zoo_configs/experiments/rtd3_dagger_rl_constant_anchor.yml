@@ -1,5 +1,6 @@
-# Experiment (docs/experiments/imitation.md): zoo_configs/rtd3_dagger_rl.yml with an anchor that does not decay
-# (anchor_weight 1.0 throughout), to tell whether the actor gains from leaving the student or only loses.
+# Experiment (docs/experiments/imitation.md): RL fine-tuning of the imitation agent with an anchor that does not
+# decay (anchor_weight 1.0 throughout). The same settings as zoo_configs/rtd3_dagger_rl.yml, the file its recorded
+# runs name (the shipped config held a decaying anchor when they ran: experiments/rtd3_dagger_rl_decaying_anchor.yml).
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

@@ -120,6 +120,8 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
     env_kwargs.update(settings.env_overrides)
     folder.mkdir(parents=True, exist_ok=True)
     seed = stage_seed(settings, stage)
+    # The first stage of an --init-from call starts from those weights instead of the previous stage's model.
+    from_init = settings.init_from is not None and stage == settings.stages()[0]
     state: dict[str, Any] = {}
     if settings.resume and checkpoint is not None:
         state = load_checkpoint_state(checkpoint)
@@ -132,7 +134,7 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         model = build_model(settings.algo, kwargs, env, seed, settings.device, settings.verbose)
         state["initialized_from"] = None
         state["episodes_before"] = 0
-        if settings.init_from is not None and stage == settings.stages()[0]:
+        if from_init:
             state["initialized_from"] = init_from_weights(model, settings.init_from, settings.algo, settings.device,
                                                           observation_env_kwargs(env_kwargs),
                                                           networks=options.init_from_networks)
@@ -170,7 +172,7 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         resumed = "rng" in state
         state["demonstrations"] = add_stage_demonstrations(model, hyperparams["demonstrations"],
                                                            {**env_kwargs, "zeta": zeta}, seed, pretrain=not resumed)
-    continues_policy = stage > 1 or (settings.init_from is not None and stage == settings.stages()[0])
+    continues_policy = stage > 1 or from_init
     curriculum = CurriculumStageCallback(stage, zeta, settings.stage_episodes(stage),
                                          settings.warmup_episodes(stage), state.get("stage_episodes", 0),
                                          state.get("episodes_log"), progress=settings.progress,

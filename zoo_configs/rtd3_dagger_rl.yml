@@ -23,8 +23,8 @@ sb3_plume/PlumeTracking-v0:
     random_source: true        # ... and a random source per episode (5 m inside the walls)
     delta_encoding: log        # delta = log(1 + delta / 1 s) / log(1 + delta_max / 1 s) ...
     delta_max: 400             # ... up to 400 s
-    # zeta uniform in [2, 6] per episode (the stage's zeta is not used): up to 6, not 7, because at 7 the wind
-    # scheme can diverge in a gust (docs/simulator.md), which ends a training run
+    # zeta uniform in [2, 6] per episode (the stage's zeta is not used): up to 6, the range the recorded runs used
+    # (when they ran, a plume that diverged near 7 ended the run; now it ends only its episode, docs/simulator.md)
     zeta_range: [2, 6]
     wind_angle_range: [-20, 20]  # the mean wind turned uniformly by up to 20 deg per episode
   n_envs: 8                    # 8 robots stepped as one batch (PlumeTrackingVecEnv)

@@ -104,7 +104,9 @@ class PlumeTrackingEnv(gym.Env):
     molecules/cm^3), ``detected``, ``time`` (s since the start, pre-search included),
     ``time_since_detection`` (s, inf before any), ``presearch_seconds``, ``distance_to_source`` (m),
     ``source`` (m; for evaluation, not for navigators), ``zeta``, ``is_success``, ``presearch_skipped`` (episodes a
-    reset skipped because their pre-search had ended them, with ``skip_ended_presearch``), and
+    reset skipped because their pre-search had ended them, with ``skip_ended_presearch``), ``plume_diverged`` and
+    ``diverged_skipped`` (with ``end_diverged_episodes``: this step's plume diverged and the episode is truncated;
+    episodes the reset skipped because their plume diverged), and
     ``privileged_state``: a float32 vector of what decides the return but is hidden from the observation, for an
     asymmetric critic in training (never for a policy): the source relative to the robot, the robot's position,
     the time left, zeta and the distance to the nearest wall, each dimensionless
@@ -116,8 +118,9 @@ class PlumeTrackingEnv(gym.Env):
       Later additions are opt-in keywords whose defaults keep v0's behaviour: ``detection_reward``
       (default 1, the paper), ``random_source`` (default False), ``distance_shaping`` (default 0) and
       ``observe_position`` (default False), ``delta_encoding`` (default ``"linear"``), ``replay_zetas`` (default
-      none), ``skip_ended_presearch`` (default False). With ``timeout_is_terminal=False`` a timeout is a plain
-      truncation (no -100), so that bootstrapping learners are not charged twice.
+      none), ``skip_ended_presearch`` and ``end_diverged_episodes`` (default False). With
+      ``timeout_is_terminal=False`` a timeout is a plain truncation (no -100), so that bootstrapping learners are
+      not charged twice.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}

@@ -15,7 +15,7 @@ import numpy as np
 
 from sb3_plume.navigators.base import wrap_angle
 from sb3_plume.navigators.zigzag import ZigzagNavigator
-from sb3_plume.simulator import PlumeConfig
+from sb3_plume.simulator import PlumeConfig, PlumeInstabilityError
 from sb3_plume.simulator.config import ZETA_MAX
 
 #: Rewards of the paper's eq. 4.
@@ -109,6 +109,12 @@ class TaskConfig:
         the source, or ran out of time) starts the next episode instead, so the agent never takes a step in an
         episode that is over (the evaluation scores such trials at reset). ``info["presearch_skipped"]`` counts
         the episodes a reset skipped. False (default, the evaluation's env): the episode is handed over as it is
+    :param end_diverged_episodes: training: when the explicit wind scheme diverges (a rare gust near zeta 7,
+        ``PlumeInstabilityError``), end that robot's episode instead of raising: a step whose plume diverged is
+        ``truncated`` (``info["plume_diverged"]``), and a reset whose plume diverged, while it warms up or
+        during the pre-search, starts the next episode (``info["diverged_skipped"]`` counts them). The other
+        robots of a batch go on undisturbed. False (default, the evaluation's env, which records such a trial
+        as ``diverged``): the error is raised
     """
 
     speed: float = 1.0
@@ -138,6 +144,7 @@ class TaskConfig:
     replay_zetas: tuple[float, ...] = ()
     replay_zeta_probability: float = 0.0
     skip_ended_presearch: bool = False
+    end_diverged_episodes: bool = False
 
     def __post_init__(self) -> None:
         # YAML and the command line give lists; keep the frozen config hashable and printable as tuples.
@@ -234,6 +241,8 @@ class PlumeTask:
         self.measured_wind = np.zeros((n, 2))
         self.presearch_seconds = np.zeros(n)
         self.presearch_skipped = np.zeros(n, dtype=np.int64)
+        self.diverged = np.zeros(n, dtype=bool)  # this episode's plume diverged (end_diverged_episodes)
+        self.diverged_skipped = np.zeros(n, dtype=np.int64)
         # The configured turbulence of each robot (set_zeta changes it), which replay_zetas draws stand in for.
         self.stage_zeta = np.full(n, float(plume.zeta))
         self.trajectories: list[list[tuple[float, float]]] = [[] for _ in range(n)]
@@ -256,8 +265,15 @@ class PlumeTask:
             raise ValueError(f"unknown reset options {sorted(unknown)!r}; accepted: {sorted(RESET_OPTION_KEYS)!r}")
         self._rngs[i] = rng
         self.presearch_skipped[i] = 0
+        self.diverged_skipped[i] = 0
         while True:
             self._start_episode(i, rng, options)
+            if self.diverged[i]:
+                self.diverged_skipped[i] += 1
+                if self.diverged_skipped[i] >= MAX_SKIPPED_EPISODES:
+                    raise PlumeInstabilityError(f"{MAX_SKIPPED_EPISODES} plumes in a row diverged (zeta="
+                                                f"{self.sim.configs[i].zeta!r}); lower zeta or zeta_range")
+                continue
             if not (self.task.skip_ended_presearch and self.presearch_ended(i)):
                 return
             self.presearch_skipped[i] += 1
@@ -307,7 +323,14 @@ class PlumeTask:
         self.time[i] = 0.0
         self.trajectories[i] = [(sx, sy)]
         self.presearch_seconds[i] = 0.0
-        self.sim.reset([rng], [i])
+        self.diverged[i] = False
+        try:
+            self.sim.reset([rng], [i])
+        except PlumeInstabilityError:
+            if not self.task.end_diverged_episodes:
+                raise
+            self.diverged[i] = True  # reset() draws the next episode
+            return
         self.last_detection[i] = np.nan
         self.reading[i] = 0.0
         self._sense(np.array([i]))
@@ -346,7 +369,8 @@ class PlumeTask:
         ids = np.array([i])
         self._zigzag.reset(self.info(i))
         limit = self.task.max_episode_seconds
-        while not self.detected[i] and self.time[i] < limit - 1e-9 and not self._at_source(ids)[0]:
+        while (not self.detected[i] and self.time[i] < limit - 1e-9 and not self._at_source(ids)[0]
+               and not self.diverged[i]):
             info = self.info(i)
             target = self._zigzag.heading(info)
             self._move(ids, np.array([target]))
@@ -380,6 +404,8 @@ class PlumeTask:
             terminated, truncated = found | outside | timeout, np.zeros(ids.size, dtype=bool)
         else:
             terminated, truncated = found | outside, timeout
+        # A diverged plume ends the episode without a verdict (end_diverged_episodes): nothing the agent did.
+        truncated = truncated | (self.diverged[ids] & ~terminated)
         if distance_before is not None:
             # Phi = -k d, and Phi = 0 after a terminal step (a truncated episode bootstraps from Phi(after)).
             potential_after = np.where(terminated, 0.0, -k * distance_after)
@@ -392,11 +418,18 @@ class PlumeTask:
         step = task.speed * task.step_seconds
         self.x[ids] += step * np.cos(self.heading[ids])
         self.y[ids] += step * np.sin(self.heading[ids])
-        self.sim.advance(task.step_seconds, ids)
+        try:
+            self.sim.advance(task.step_seconds, ids)
+        except PlumeInstabilityError:
+            if not task.end_diverged_episodes:
+                raise
+            self.diverged[ids[self.sim.unstable(ids)]] = True
         self.time[ids] += task.step_seconds
         for i in ids:
             self.trajectories[i].append((float(self.x[i]), float(self.y[i])))
-        self._sense(ids)
+        # A diverged plume's wind and odour are meaningless (NaN or tens of m/s): such a robot keeps its last
+        # readings, so the observation that ends its episode stays finite for the learner's bootstrap.
+        self._sense(ids[~self.diverged[ids]])
 
     def _sense(self, ids: np.ndarray) -> None:
         task = self.task
@@ -479,6 +512,8 @@ class PlumeTask:
             "time_since_detection": float(self.time_since_detection(np.array([i]))[0]),
             "presearch_seconds": float(self.presearch_seconds[i]),
             "presearch_skipped": int(self.presearch_skipped[i]),
+            "plume_diverged": bool(self.diverged[i]),
+            "diverged_skipped": int(self.diverged_skipped[i]),
             "source": self.sim.source[i].copy(),
             "distance_to_source": float(np.hypot(self.x[i] - self.sim.source[i, 0], self.y[i] - self.sim.source[i, 1])),
             "zeta": float(self.sim.configs[i].zeta),

@@ -104,6 +104,9 @@ class CurriculumStageCallback(BaseCallback):
                                       "length": int(episode.get("l", 0)),
                                       # Episodes the reset before this one skipped (their pre-search ended them).
                                       "presearch_skipped": int(info.get("presearch_skipped", 0)),
+                                      # Ended by a diverged plume, and resets skipped for one (nothing the agent did).
+                                      "plume_diverged": bool(info.get("plume_diverged", False)),
+                                      "diverged_skipped": int(info.get("diverged_skipped", 0)),
                                       # Seconds since this invocation started the stage (not across a resume).
                                       "wall": round(time.perf_counter() - self._started, 3)})
             if self.stage_episodes == self.warmup_episodes:
@@ -156,6 +159,8 @@ class CurriculumStageCallback(BaseCallback):
             "mean_reward": _mean([e["reward"] for e in log]),
             "mean_reward_last100": _mean([e["reward"] for e in recent]),
             "presearch_skipped": int(sum(e.get("presearch_skipped", 0) for e in log)),
+            "plume_diverged": int(sum(e.get("plume_diverged", False) for e in log)),
+            "diverged_skipped": int(sum(e.get("diverged_skipped", 0) for e in log)),
         }
 
 

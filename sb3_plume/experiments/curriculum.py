@@ -341,6 +341,9 @@ def format_summary(summary: dict[str, Any]) -> str:
             f"mean search time {num(summary['mean_search_time'], '.1f')} s, wall {summary['wall_seconds']:.1f} s")
     if summary.get("presearch_skipped"):
         line += f"; {summary['presearch_skipped']} episodes skipped (their pre-search ended them)"
+    diverged = summary.get("plume_diverged", 0) + summary.get("diverged_skipped", 0)
+    if diverged:
+        line += f"; {diverged} episodes ended or skipped because their plume diverged"
     if summary.get("final_eval"):
         ev = summary["final_eval"]
         line += (f"; eval x{ev['episodes']} at zeta={ev['zeta']:g}: success {num(ev['success_rate'], '.0%')}, "

@@ -68,9 +68,10 @@ def make_training_env(zeta: float, seed: int, env_kwargs: dict[str, Any] | None 
 
     Episodes that the zigzag pre-search already ended inside ``reset`` are skipped (``skip_ended_presearch``,
     unless the env keywords turn it off): the evaluation scores such trials at reset, and an agent step taken
-    in them would be stored and scored +-100 for nothing the agent did.
+    in them would be stored and scored +-100 for nothing the agent did. An episode whose plume diverges (the wind
+    scheme's rare failure near zeta 7) ends as truncated instead of stopping the run (``end_diverged_episodes``).
     """
-    kwargs = {"skip_ended_presearch": True, **(env_kwargs or {})}
+    kwargs = {"skip_ended_presearch": True, "end_diverged_episodes": True, **(env_kwargs or {})}
     kwargs["zeta"] = float(zeta)
     starts = first_episodes or [0] * n_envs
     if n_envs > 1:

@@ -6,11 +6,11 @@ load numba.
 
 from typing import Any
 
-from sb3_plume.simulator.config import ZETA_MAX, PlumeConfig
+from sb3_plume.simulator.config import ZETA_MAX, PlumeConfig, PlumeInstabilityError
 
 
 def __getattr__(name: str) -> Any:
-    if name in ("PlumeSimulator", "PlumeInstabilityError"):
+    if name == "PlumeSimulator":
         from sb3_plume.simulator import plume
 
         return getattr(plume, name)

@@ -28,6 +28,10 @@ def _is_whole(value: float) -> bool:
     return abs(value - round(value)) < 1e-6 and round(value) >= 1
 
 
+class PlumeInstabilityError(ValueError):
+    """The explicit wind scheme left its stable range (a speed too high for the time step, or NaN)."""
+
+
 @dataclass(frozen=True)
 class PlumeConfig:
     """Settings of one plume simulation. Lengths in m, times in s, speeds in m/s.

@@ -13,14 +13,10 @@ from collections.abc import Sequence
 import numpy as np
 from numba import njit
 
-from sb3_plume.simulator.config import PlumeConfig
+from sb3_plume.simulator.config import PlumeConfig, PlumeInstabilityError
 from sb3_plume.simulator.filaments import concentration_at, release_filaments, step_filaments
 from sb3_plume.simulator.rng import seed_state
 from sb3_plume.simulator.wind import apply_boundary, interpolate, step_corner_noise, step_interior
-
-
-class PlumeInstabilityError(ValueError):
-    """The explicit wind scheme left its stable range (a speed too high for the time step, or NaN)."""
 
 
 @njit(cache=True)
@@ -152,10 +148,13 @@ class PlumeSimulator:
     def advance(self, seconds: float, env_ids: Sequence[int] | np.ndarray | None = None) -> None:
         """Advance the plumes of ``env_ids`` (default: all) by ``seconds`` (s), a multiple of ``filament_dt``."""
         ids = self._ids(env_ids)
-        self._run(ids, seconds, release=True)
+        self._run(ids, seconds, release=True, check=False)
+        # The clock moves before the check, so that a caller that catches the error and ends the diverged
+        # episodes (see :meth:`unstable`) keeps every other plume consistent.
         self.time[ids] += seconds
+        self._check_stable(ids)
 
-    def _run(self, ids: np.ndarray, seconds: float, *, release: bool) -> None:
+    def _run(self, ids: np.ndarray, seconds: float, *, release: bool, check: bool = True) -> None:
         cfg = self.config
         n_steps = int(round(seconds / cfg.filament_dt))
         if abs(n_steps * cfg.filament_dt - seconds) > 1e-6 * max(1.0, seconds):
@@ -172,13 +171,24 @@ class PlumeSimulator:
             x0, x1, y0, y1, dx, dy, cfg.diffusivity, cfg.dt, cfg.filament_dt, cfg.releases_per_step,
             cfg.initial_radius_sq, cfg.dispersion, cfg.growth_rate, self._speed_max,
         )
-        self._check_stable(ids)
+        if check:
+            self._check_stable(ids)
+
+    def unstable(self, env_ids: Sequence[int] | np.ndarray | None = None) -> np.ndarray:
+        """Which plumes of ``env_ids`` (default all) left the stable range in their last advance (bool per id).
+
+        After a :class:`PlumeInstabilityError` every plume of the call has advanced; this names the diverged
+        ones, whose wind field stays meaningless until they are :meth:`reset`.
+        """
+        ids = self._ids(env_ids)
+        cfg = self.config
+        return ~(self._speed_max[ids] <= min(cfg.spacing) / cfg.dt)
 
     def _check_stable(self, ids: np.ndarray) -> None:
         cfg = self.config
         limit = min(cfg.spacing) / cfg.dt
         peak = self._speed_max[ids]
-        bad = ~(peak <= limit)
+        bad = self.unstable(ids)
         if bad.any():
             e = int(ids[np.argmax(bad)])
             raise PlumeInstabilityError(

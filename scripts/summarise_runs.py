@@ -1,10 +1,13 @@
 """Summarise `sb3_plume train` run folders into results/training_runs.md (and a JSON copy of the stages).
 
     python scripts/summarise_runs.py runs/rtd3_e1500 runs/td3_e1500 ... [--out results/training_runs.md]
+        [--curves results/training_curves]
 
 For each run: the command that made it (rebuilt from its run.json), then one row per finished stage with
 the training success rate (all episodes and the last 100, exploration noise on) and the final evaluation
-on the Table protocol (deterministic policy, start (80, -40), 400 s).
+on the Table protocol (deterministic policy, start (80, -40), 400 s). Each run's training curve (every episode's
+success, stage by stage) goes to ``--curves``/RUN.json, which ``sb3_plume plot curves`` reads in place of the run
+folder, so that a figure can be drawn again after ``runs/`` is gone.
 """
 
 from __future__ import annotations
@@ -20,12 +23,30 @@ def pct(value: float | None) -> str:
     return "—" if value is None else f"{100 * value:.0f}%"
 
 
+def write_curve(run: Path, command: str, folder: Path) -> None:
+    """``folder``/RUN.json: the command and, per finished stage, its zeta and every episode's success as 0/1."""
+    from sb3_plume.experiments.plotting import CURVE_FORMAT
+
+    stages = []
+    for k in range(1, 5):
+        episodes, summary = run / f"stage{k}" / "episodes.json", run / f"stage{k}" / "summary.json"
+        if not (episodes.is_file() and summary.is_file()):
+            break
+        successes = "".join("1" if e["success"] else "0" for e in json.loads(episodes.read_text())["episodes"])
+        stages.append({"stage": k, "zeta": json.loads(summary.read_text())["zeta"], "success": successes})
+    folder.mkdir(parents=True, exist_ok=True)
+    record = {"format": CURVE_FORMAT, "run": run.name, "command": command, "stages": stages}
+    (folder / f"{run.name}.json").write_text(json.dumps(record, indent=1) + "\n")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("runs", nargs="+", type=Path)
     parser.add_argument("--out", type=Path, default=Path("results/training_runs.md"))
     parser.add_argument("--append", action="store_true",
                         help="keep the runs already in --out (those not named again) and add these after them")
+    parser.add_argument("--curves", type=Path, default=Path("results/training_curves"),
+                        help="folder for one training-curve file per run (RUN.json)")
     args = parser.parse_args()
     kept, stages_json, commands = [], {}, []
     if args.append and args.out.is_file():
@@ -68,6 +89,7 @@ def main() -> None:
                          f"{pct(s['success_rate_last100'])} | {pct(final.get('success_rate'))} | "
                          f"{final.get('episodes', '—')} | {s['wall_seconds']:.0f} |")
         lines.append("")
+        write_curve(run, train_command(meta["settings"]), args.curves)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text("\n".join(lines))
     args.out.with_suffix(".json").write_text(json.dumps(stages_json, indent=2))

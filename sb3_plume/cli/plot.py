@@ -21,8 +21,9 @@ def add_parser(subparsers) -> None:
     traj.add_argument("--out", type=Path, required=True, metavar="FILE.png", help="output PNG")
     traj.set_defaults(func=run_trajectories)
     curves = kinds.add_parser("curves", help="training success over the curriculum (paper Fig. 5)")
-    curves.add_argument("--run", action="append", required=True, metavar="LABEL=DIR[,DIR...]",
-                        help="a label and its run folders (seeds), repeatable")
+    curves.add_argument("--run", action="append", required=True, metavar="LABEL=RUN[,RUN...]",
+                        help="a label and its runs (seeds): run folders or training-curve files "
+                             "(results/training_curves/NAME.json); repeatable")
     curves.add_argument("--window", type=int, default=100, help="rolling window in episodes (default 100)")
     curves.add_argument("--out", type=Path, required=True, metavar="FILE.png", help="output PNG")
     curves.set_defaults(func=run_curves)
@@ -35,7 +36,7 @@ def run_curves(args: argparse.Namespace) -> int:
     for item in args.run:
         label, sep, folders = item.partition("=")
         if not sep or not folders:
-            raise ValueError(f"--run {item!r} must be LABEL=DIR[,DIR...]")
+            raise ValueError(f"--run {item!r} must be LABEL=RUN[,RUN...]")
         groups[label] = folders.split(",")
     if args.window < 1:
         raise ValueError(f"--window={args.window} must be at least 1")

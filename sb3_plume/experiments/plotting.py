@@ -56,24 +56,42 @@ def plot_trajectories(spec: PolicySpec, config: EvaluationConfig, out: str | Pat
     return records
 
 
-def load_curve(run: str | Path, window: int = 100) -> tuple[np.ndarray, np.ndarray, list[int]]:
-    """(episode index, rolling ``window``-episode training success, stage boundaries) of a run folder.
+#: ``format`` of a training-curve file (``scripts/summarise_runs.py --curves``): per stage, one 0/1 per episode.
+CURVE_FORMAT = "sb3_plume-training-curve-1"
 
-    Reads ``stageK/episodes.json`` of every finished stage in order; episodes are counted over the stages.
-    """
+
+def stage_successes(run: str | Path) -> list[list[float]]:
+    """Every episode's training success (0 or 1), stage by stage, of a run folder or a training-curve file."""
     import json
 
     run = Path(run)
-    successes: list[float] = []
-    boundaries: list[int] = []
+    if run.is_file():
+        record = json.loads(run.read_text())
+        if record.get("format") != CURVE_FORMAT:
+            raise ValueError(f"{str(run)!r} is not a training-curve file (format {CURVE_FORMAT!r})")
+        return [[float(c == "1") for c in stage["success"]] for stage in record["stages"]]
+    stages = []
     for k in range(1, 5):
         path = run / f"stage{k}" / "episodes.json"
         if not path.is_file():
             break
-        successes += [float(e["success"]) for e in json.loads(path.read_text())["episodes"]]
+        stages.append([float(e["success"]) for e in json.loads(path.read_text())["episodes"]])
+    return stages
+
+
+def load_curve(run: str | Path, window: int = 100) -> tuple[np.ndarray, np.ndarray, list[int]]:
+    """(episode index, rolling ``window``-episode training success, stage boundaries) of a run.
+
+    ``run``: a run folder (its ``stageK/episodes.json``, finished stages in order) or a training-curve file
+    (``results/training_curves/RUN.json``); episodes are counted over the stages.
+    """
+    successes: list[float] = []
+    boundaries: list[int] = []
+    for stage in stage_successes(run):
+        successes += stage
         boundaries.append(len(successes))
     if not successes:
-        raise FileNotFoundError(f"{str(run)!r} holds no finished stage (stageK/episodes.json)")
+        raise FileNotFoundError(f"{str(run)!r} holds no finished stage (stageK/episodes.json or a curve file)")
     values = np.asarray(successes)
     kernel = np.ones(min(window, values.size)) / min(window, values.size)
     rolling = np.convolve(values, kernel, mode="valid")

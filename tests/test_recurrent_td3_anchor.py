@@ -74,3 +74,41 @@ def test_an_anchor_weight_without_an_anchor_policy_is_a_clear_error():
 def test_bad_anchor_values_are_rejected(kwargs, message):
     with pytest.raises(ValueError, match=message):
         small_model(**kwargs)
+
+
+def anchored_far_up_with_a_critic_that_prefers_down(q_filter: bool) -> RecurrentTD3:
+    """An actor anchored (weight 1000) to a policy that always turns +0.9, under a critic whose actor-loss values
+    rank every lower action higher (Q = -a): the anchor and the critic disagree on every loss step."""
+    model = small_model(anchor_weight=1000.0, anchor_q_filter=q_filter)
+    model.set_anchor_policy()
+    model._anchor_weights["head.0.2.weight"] = th.zeros_like(model._anchor_weights["head.0.2.weight"])
+    model._anchor_weights["head.0.2.bias"] = th.full_like(model._anchor_weights["head.0.2.bias"], 1.4722)  # atanh 0.9
+    model.critic.q1_forward = lambda observations, actions, memory: -actions.sum(dim=-1)
+    model.learn(400)
+    return model
+
+
+def mean_action(model: RecurrentTD3) -> float:
+    env, total, steps = CueRecallEnv(), 0.0, 0
+    obs, _ = env.reset(seed=1)
+    state, start, done = None, True, False
+    while not done:
+        action, state = model.predict(obs, state=state, episode_start=start, deterministic=True)
+        obs, _, terminated, truncated, _ = env.step(action)
+        total, steps, start, done = total + float(action[0]), steps + 1, False, terminated or truncated
+    return total / steps
+
+
+def test_the_q_filter_lifts_the_anchor_where_the_critic_prefers_the_actors_action():
+    # Without the filter the strong anchor holds the actor up; with it the anchor never applies (its +0.9 is
+    # valued below any lower action), so the actor follows the critic down.
+    assert mean_action(anchored_far_up_with_a_critic_that_prefers_down(q_filter=False)) > 0.5
+    assert mean_action(anchored_far_up_with_a_critic_that_prefers_down(q_filter=True)) < -0.5
+
+
+def test_the_q_filter_is_saved_and_must_be_a_bool(tmp_path):
+    model = small_model(anchor_weight=1.0, anchor_q_filter=True)
+    model.save(tmp_path / "model")
+    assert RecurrentTD3.load(tmp_path / "model", env=CueRecallEnv()).anchor_q_filter is True
+    with pytest.raises(ValueError, match="anchor_q_filter='yes' must be True or False"):
+        small_model(anchor_q_filter="yes")

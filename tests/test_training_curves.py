@@ -25,7 +25,8 @@ def fake_run(folder: Path, stages: list[list[bool]]) -> Path:
     for k, successes in enumerate(stages, start=1):
         stage = folder / f"stage{k}"
         stage.mkdir(parents=True)
-        (stage / "episodes.json").write_text(json.dumps({"episodes": [{"success": bool(s), "time": 1.0} for s in successes]}))
+        episodes = [{"success": bool(s), "time": 1.0} for s in successes]
+        (stage / "episodes.json").write_text(json.dumps({"episodes": episodes}))
         (stage / "summary.json").write_text(json.dumps({"stage": k, "zeta": 1.0 + k}))
     return folder
 

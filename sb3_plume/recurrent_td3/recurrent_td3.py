@@ -155,10 +155,6 @@ class RecurrentTD3(TD3):
     :param anchor_decay_steps: The anchor's weight falls linearly from ``anchor_weight`` to 0 over this many actor
         updates after the critic warm-up (0: it stays at ``anchor_weight``); from then on the actor loss is TD3's
         own (Adam makes the step sizes of the normalised and the plain Q term alike)
-    :param anchor_q_filter: Apply the anchor only on the loss steps where the critic values the anchor's action at
-        least as much as the actor's (the Q-filter of Nair et al. 2018; IBRL's rule of taking the reference action
-        where the critic prefers it, applied to the loss): where the critic ranks the actor's own action higher,
-        the actor follows the critic alone. False: the anchor acts on every loss step
     :param n_step: Critic targets over n steps: y_t = sum_{k<m} gamma^k r_{t+k} + gamma^m Q'(o_{t+m}, h_{t+m}), with
         m = min(n, steps left in the replayed sequence), cut at the episode's end (no bootstrap after a terminal
         step) and at the end of the training window (where the window's last next-memory is the bootstrap). 1:
@@ -212,7 +208,6 @@ class RecurrentTD3(TD3):
         critic_warmup_steps: int = 0,
         anchor_weight: float = 0.0,
         anchor_decay_steps: int = 0,
-        anchor_q_filter: bool = False,
         n_step: int = 1,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -298,9 +293,6 @@ class RecurrentTD3(TD3):
             raise ValueError(f"anchor_decay_steps={anchor_decay_steps!r} must be an integer >= 0")
         self.anchor_weight = float(anchor_weight)
         self.anchor_decay_steps = int(anchor_decay_steps)
-        if not isinstance(anchor_q_filter, bool):
-            raise ValueError(f"anchor_q_filter={anchor_q_filter!r} must be True or False")
-        self.anchor_q_filter = anchor_q_filter
         # The frozen anchor actor (set_anchor_policy): its weights travel with the model, the module is rebuilt.
         self._anchor_weights: dict[str, th.Tensor] | None = None
         self._anchor_actor: th.nn.Module | None = None
@@ -703,7 +695,6 @@ class RecurrentTD3(TD3):
         actor_losses, critic_losses, critic_norms, actor_norms, pre_action_sizes = [], [], [], [], []
         bc_losses: list[float] = []
         anchor_losses: list[float] = []
-        anchor_kept: list[float] = []  # share of the loss steps the Q-filter anchors
         fp32 = self._fp32_memory
         for _ in range(gradient_steps):
             self._n_updates += 1
@@ -768,13 +759,7 @@ class RecurrentTD3(TD3):
                             anchor_memory = anchor.memory_sequence(data.observations, data.actions, fp32)[:-1]
                         with self._head_precision():
                             anchor_actions = anchor(data.observations, anchor_memory).float()
-                    anchored = data.mask
-                    if getattr(self, "anchor_q_filter", False):
-                        with th.no_grad(), self._head_precision():
-                            q_anchor = self.critic.q1_forward(critic_input, anchor_actions, q1_memory).float()
-                        anchored = data.mask * (q_anchor >= q1.detach()).reshape(data.mask.shape).float()
-                        anchor_kept.append((anchored.sum() / n_real_steps).item())
-                    anchor_loss = (((actions - anchor_actions) ** 2).sum(dim=-1) * anchored).sum() / n_real_steps
+                    anchor_loss = (((actions - anchor_actions) ** 2).sum(dim=-1) * data.mask).sum() / n_real_steps
                     actor_loss = actor_loss + anchor_weight * anchor_loss
                     anchor_losses.append(anchor_loss.item())
                 if self.actor_regularization > 0:
@@ -803,8 +788,6 @@ class RecurrentTD3(TD3):
         if anchor_losses:
             self.logger.record("train/anchor_loss", np.mean(anchor_losses))
             self.logger.record("train/anchor_weight", self.current_anchor_weight())
-        if anchor_kept:
-            self.logger.record("train/anchor_kept_fraction", np.mean(anchor_kept))
 
     # --- saving --------------------------------------------------------------------------------
 

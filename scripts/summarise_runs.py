@@ -25,15 +25,15 @@ def pct(value: float | None) -> str:
 
 def write_curve(run: Path, command: str, folder: Path) -> None:
     """``folder``/RUN.json: the command and, per finished stage, its zeta and every episode's success as 0/1."""
-    from sb3_plume.experiments.plotting import CURVE_FORMAT
+    from sb3_plume.experiments.plotting import CURVE_FORMAT, stage_successes
 
     stages = []
-    for k in range(1, 5):
-        episodes, summary = run / f"stage{k}" / "episodes.json", run / f"stage{k}" / "summary.json"
-        if not (episodes.is_file() and summary.is_file()):
+    for k, successes in enumerate(stage_successes(run), start=1):
+        summary = run / f"stage{k}" / "summary.json"
+        if not summary.is_file():
             break
-        successes = "".join("1" if e["success"] else "0" for e in json.loads(episodes.read_text())["episodes"])
-        stages.append({"stage": k, "zeta": json.loads(summary.read_text())["zeta"], "success": successes})
+        stages.append({"stage": k, "zeta": json.loads(summary.read_text())["zeta"],
+                       "success": "".join("1" if success else "0" for success in successes)})
     folder.mkdir(parents=True, exist_ok=True)
     record = {"format": CURVE_FORMAT, "run": run.name, "command": command, "stages": stages}
     (folder / f"{run.name}.json").write_text(json.dumps(record, indent=1) + "\n")

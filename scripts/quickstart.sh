@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up .venv (CPU torch) and run the main job on shipped defaults: the best pure-RL recipe for recurrent TD3
-# (zoo_configs/rtd3_asymmetric.yml: the four-stage curriculum zeta = 2, 3, 4, 5, 8,500 episodes, an asymmetric
-# critic and a curriculum that keeps its replay buffer),
+# (zoo_configs/rtd3_asymmetric_position.yml: the four-stage curriculum zeta = 2, 3, 4, 5, 8,500 episodes, an
+# asymmetric critic, a curriculum that keeps its replay buffer, the robot's position observed, random sources),
 # written to runs/quickstart, then its Table-protocol results beside the shipped agents (runs/quickstart/tables.md).
 # Extra arguments go to `sb3_plume train`: e.g. --config zoo_configs/rtd3.yml for the paper's own settings (4 x 10K
 # episodes, hours), --episodes 200 for a short run, --resume after an interruption.
@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 ./scripts/setup.sh
 out=runs/quickstart
 start=$(date +%s)
-.venv/bin/sb3_plume train --algo rtd3 --config zoo_configs/rtd3_asymmetric.yml --stage all --output "$out" \
+.venv/bin/sb3_plume train --algo rtd3 --config zoo_configs/rtd3_asymmetric_position.yml --stage all --output "$out" \
     --eval-every 0 --eval-episodes 20 --no-progress "$@"
 echo "training took $(( ($(date +%s) - start) / 60 )) min"
 .venv/bin/sb3_plume tables --methods rtd3 dagger --extra "This run (quick start)=rtd3:$out/stage4/model.zip" \

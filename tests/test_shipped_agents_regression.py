@@ -15,8 +15,8 @@ from sb3_plume.experiments.policies import PolicySpec
 
 #: (agent, method, zeta) -> (successes of 10, mean search time s, or None without successes).
 PINS: dict[tuple[str, str, float], tuple[int, float | None]] = {
-    ("rtd3_plume", "rtd3", 2.0): (10, 89.8),
-    ("rtd3_plume", "rtd3", 5.0): (8, 89.1),
+    ("rtd3_plume", "rtd3", 2.0): (10, 82.7),
+    ("rtd3_plume", "rtd3", 5.0): (8, 138.5),
     ("rtd3_dagger_plume", "dagger", 2.0): (10, 96.6),
     ("rtd3_dagger_plume", "dagger", 5.0): (10, 130.6),
     ("rtd3_dagger_plume_zeta2to5", "dagger", 2.0): (10, 94.8),

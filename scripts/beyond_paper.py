@@ -8,6 +8,8 @@ starts and sources at zeta 2, 5 and 6, other fixed starts and sources, mean wind
 -45 degrees (random starts and sources, so that the plume stays in the area), and mean winds of 0.5 and
 2 m/s instead of 1 on the Table positions. 400-s trials, trial seeds
 from ``--seed`` (not the seeds of ``sb3_plume tables``). Writes ``results/beyond_paper.md`` and ``.json``.
+``--keep JSON`` keeps an earlier file's cells of the methods this run does not evaluate (same trials), marked [k]
+with the command that made them: a new agent is measured without rerunning every navigator.
 """
 
 from __future__ import annotations
@@ -48,6 +50,29 @@ CONDITIONS: dict[str, dict] = {
 }
 
 
+def cell_row(entry: dict, kept: bool) -> str:
+    """The markdown row of one (condition, method) cell."""
+    mean = "—" if entry["mean_search_time"] is None else \
+        f"{entry['mean_search_time']:.0f} ± {entry['std_search_time']:.0f}"
+    # A trial whose simulated plume diverged is a failure the method did not cause: say so in the cell.
+    diverged = f" ({entry['diverged']} diverged)" if entry["diverged"] else ""
+    method = entry["method"] + (" [k]" if kept else "")
+    success = f"{entry['successes']}/{entry['episodes']}{diverged}"
+    return f"| {entry['condition']} | {method} | {success} | {mean} |"
+
+
+def load_kept(path: Path, methods: list[str], conditions: list[str], episodes: int, seed: int) -> tuple[list, str]:
+    """The cells of ``path`` (a JSON of this script) for methods not in ``methods``, and its command."""
+    earlier = json.loads(path.read_text())
+    cells = [c for c in earlier["cells"] if c["method"] not in methods and c["condition"] in conditions]
+    for cell in cells:
+        if cell["episodes"] != episodes or cell.get("seed", seed) != seed:
+            raise SystemExit(f"--keep {path}: the cell {cell['condition']!r} / {cell['method']} has "
+                             f"{cell['episodes']} trials from seed {cell.get('seed', seed)}; this run uses "
+                             f"{episodes} from seed {seed}")
+    return cells, earlier["command"]
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--methods", nargs="+", default=["rtd3", "surge-cast", "infotaxis", "moth"])
@@ -58,7 +83,11 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=500)
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--out", type=Path, default=Path("results/beyond_paper.md"))
+    parser.add_argument("--keep", type=Path, default=None, metavar="JSON",
+                        help="keep the cells of an earlier JSON of this script for methods not in --methods")
     args = parser.parse_args()
+    kept, kept_command = load_kept(args.keep, args.methods, args.conditions, args.episodes, args.seed) \
+        if args.keep else ([], None)
 
     models = dict(item.split("=", 1) for item in args.model)
     specs = {}
@@ -66,7 +95,7 @@ def main() -> int:
         path = models.get(method) or pretrained.default_for(method)  # None for navigators: no agent ships
         specs[method] = PolicySpec(method, model_path=path)
         specs[method].validate()
-    rows, data = [], []
+    data = []
     for condition in args.conditions:
         settings = CONDITIONS[condition]
         for method, spec in specs.items():
@@ -74,24 +103,32 @@ def main() -> int:
                                       keep_trajectories=False, **settings)
             result = evaluate(spec, config, method=method)
             entry = {"condition": condition, "method": method, "model": spec.model_path, **settings,
-                     "episodes": result.episodes, "successes": result.successes,
+                     "episodes": result.episodes, "seed": args.seed, "successes": result.successes,
                      "success_rate": result.success_rate, "mean_search_time": result.mean_search_time,
                      "std_search_time": result.std_search_time, "diverged": result.diverged}
             data.append(entry)
-            mean = "—" if result.mean_search_time is None else \
-                f"{result.mean_search_time:.0f} ± {result.std_search_time:.0f}"
-            # A trial whose simulated plume diverged is a failure the method did not cause: say so in the cell.
-            diverged = f" ({result.diverged} diverged)" if result.diverged else ""
-            rows.append(f"| {condition} | {method} | {result.successes}/{result.episodes}{diverged} | {mean} |")
-            print(rows[-1], flush=True)
+            print(cell_row(entry, kept=False), flush=True)
+    # Per condition, the evaluated methods first, then the kept ones in their earlier order.
+    cells = [(c, False) for c in data] + [(c, True) for c in kept]
+    order = {condition: i for i, condition in enumerate(args.conditions)}
+    cells.sort(key=lambda item: order[item[0]["condition"]])
+    rows = [cell_row(cell, was_kept) for cell, was_kept in cells]
     command = "python scripts/beyond_paper.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     agents = ", ".join(f"{m}: `{s.model_path}`" for m, s in specs.items() if s.model_path)
+    kept_agents = {c["method"]: c["model"] for c in kept if c.get("model")}
+    agents = ", ".join(filter(None, [agents, *(f"{m} [k]: `{path}`" for m, path in kept_agents.items())]))
+    kept_note = [f"Rows marked [k] were kept from an earlier run with the same trials (`--keep`): "
+                 f"`{kept_command}`.", ""] if kept else []
     lines = ["# Beyond the paper: other turbulence, positions and wind directions", "", f"Command: `{command}`", "",
+             *kept_note,
              f"Learned agents: {agents or 'none'}. {args.episodes} trials per cell, 400 s each, trial seeds from "
              f"{args.seed}; search time (s) = mean ± std over successful trials, zigzag pre-search included.", "",
              "| condition | method | success | search time (s) |", "|---|---|---|---|", *rows, ""]
     args.out.write_text("\n".join(lines))
-    args.out.with_suffix(".json").write_text(json.dumps({"command": command, "cells": data}, indent=1))
+    # Kept cells carry the command that made them, so a file kept twice still names its source.
+    all_cells = data + [{**c, "command": c.get("command", kept_command)} for c in kept]
+    all_cells.sort(key=lambda c: order[c["condition"]])
+    args.out.with_suffix(".json").write_text(json.dumps({"command": command, "cells": all_cells}, indent=1))
     return 0
 
 

@@ -5,6 +5,7 @@
 # that does not know where it is cannot see coming) and at its weakness off the training source and wind. The
 # plain-critic version of this change (experiments/rtd3_recipe_position.yml) learned to drive to sources, not to
 # track plumes; here the critic reads the source's position, so its values need not be learnt from the odour alone.
+# Three seeds measured; promoted as zoo_configs/rtd3_asymmetric_position.yml (the same settings), the shipped recipe.
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

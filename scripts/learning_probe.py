@@ -47,6 +47,17 @@ def first_reach(successes: np.ndarray, walls: np.ndarray, level: float, window: 
     return k, float(walls[k - 1])
 
 
+def parse_override(value: str):
+    """A ``--set`` value as YAML, with ``3e-4`` a float: YAML 1.1 reads exponents without a dot as strings."""
+    parsed = yaml.safe_load(value)
+    if isinstance(parsed, str):
+        try:
+            return float(parsed)
+        except ValueError:
+            return parsed
+    return parsed
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("name")
@@ -63,7 +74,7 @@ def main() -> int:
     hyperparams = load_hyperparams(args.config, args.algo)
     for item in args.overrides:
         key, _, value = item.partition("=")
-        hyperparams[key] = yaml.safe_load(value)
+        hyperparams[key] = parse_override(value)
     # The resolved config is committed with the results, so every probe can be rerun as it ran.
     config_path = PROBE_DIR / "configs" / f"{args.name}.yml"
     config_path.parent.mkdir(parents=True, exist_ok=True)

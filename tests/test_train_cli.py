@@ -118,6 +118,13 @@ def test_config_with_unknown_key_fails(tmp_path: Path, capsys, change: dict, mes
     assert len(err.strip().splitlines()) == 1
 
 
+def test_number_that_yaml_reads_as_a_string_fails_naming_the_fix(tmp_path: Path, capsys) -> None:
+    config = small_config("td3", tmp_path, learning_rate="3e-4")  # what `learning_rate: 3e-4` loads as
+    code, err = cli(capsys, "--algo", "td3", "--stage", "1", "--config", str(config),
+                    "--output", str(tmp_path / "run"), "--episodes", "2")
+    assert code == 2 and "learning_rate: '3e-4' is read by YAML as a string" in err and "write 0.0003" in err
+
+
 def test_unknown_algorithm_or_env_fails(tmp_path: Path, capsys) -> None:
     with pytest.raises(SystemExit) as exit_info:
         cli(capsys, "--algo", "sac", "--stage", "1")

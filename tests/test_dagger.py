@@ -233,7 +233,7 @@ def test_fit_actor_steps_at_the_stated_rate_and_with_a_float16_gradient_scaler()
     episodes = rollout_relabelled(model, CueExpert(), CueRecallEnv(), [1, 2], 1.0, np.random.default_rng(0))
     before = {k: v.clone() for k, v in model.actor.state_dict().items()}
     fit_actor(model, episodes, 3, batch_size=2, rng=np.random.default_rng(0))
-    assert [group["lr"] for group in model.actor.optimizer.param_groups] == [3e-3, 3e-3]
+    assert [group["lr"] for group in model.actor.optimizer.param_groups] == [3e-3]
     assert any(not th.equal(before[k], v) for k, v in model.actor.state_dict().items())
     fit_actor(model, episodes, 1, batch_size=2, learning_rate=1e-4)
     assert model.actor.optimizer.param_groups[0]["lr"] == 1e-4

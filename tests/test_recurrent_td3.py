@@ -153,12 +153,6 @@ def test_several_envs_and_shared_critic_rnn():
         make_model(n_envs=2, train_freq=(1, "episode"))
 
 
-def test_rnn_learning_rate_scale_survives_lr_updates():
-    model = make_model(policy_kwargs=dict(TINY, rnn_lr_scale=0.1), learning_rate=1e-3).learn(60)
-    for optimizer in (model.actor.optimizer, model.critic.optimizer):
-        assert [group["lr"] for group in optimizer.param_groups] == pytest.approx([1e-3, 1e-4])
-
-
 def test_clear_errors():
     with pytest.raises(ValueError, match="Box"):
         RecurrentTD3("MlpLstmPolicy", gym.make("CartPole-v1"))

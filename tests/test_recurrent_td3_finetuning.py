@@ -11,10 +11,9 @@ from sb3_plume.recurrent_td3 import RecurrentTD3
 th.set_num_threads(1)
 
 
-def small_model(rnn_lr_scale: float = 1.0, **kwargs) -> RecurrentTD3:
+def small_model(**kwargs) -> RecurrentTD3:
     return RecurrentTD3("MlpLstmPolicy", CueRecallEnv(), batch_size=8, learning_starts=30, seed=0, policy_delay=1,
-                        policy_kwargs=dict(net_arch=[16], features_dim=16, rnn_hidden_size=16,
-                                           rnn_lr_scale=rnn_lr_scale), **kwargs)
+                        policy_kwargs=dict(net_arch=[16], features_dim=16, rnn_hidden_size=16), **kwargs)
 
 
 def snapshot(module: th.nn.Module) -> dict[str, th.Tensor]:
@@ -39,13 +38,11 @@ def test_the_first_updates_train_the_critics_only_then_the_actor_follows():
     assert changed(actor, model.actor) and changed(actor_target, model.actor_target)
 
 
-def test_the_actor_learning_rate_is_scaled_and_the_rnn_groups_keep_their_own_scale():
-    model = small_model(learning_rate=1e-3, actor_lr_scale=0.1, rnn_lr_scale=0.5)
+def test_the_actor_learning_rate_is_scaled_through_the_lr_updates():
+    model = small_model(learning_rate=1e-3, actor_lr_scale=0.1)
     model.learn(60)
-    actor_rates = [group["lr"] for group in model.actor.optimizer.param_groups]
-    critic_rates = [group["lr"] for group in model.critic.optimizer.param_groups]
-    assert actor_rates == pytest.approx([1e-4, 5e-5])
-    assert critic_rates == pytest.approx([1e-3, 5e-4])
+    assert [group["lr"] for group in model.actor.optimizer.param_groups] == pytest.approx([1e-4])
+    assert [group["lr"] for group in model.critic.optimizer.param_groups] == pytest.approx([1e-3])
 
 
 def test_the_settings_survive_save_and_load(tmp_path):

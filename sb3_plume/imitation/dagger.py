@@ -181,7 +181,7 @@ def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int,
     the squared error averaged over the batch's real steps, weighted by the episodes' ``weights`` where they
     have them (a weighted mean, so its scale does not depend on the weights' scale).
 
-    :param learning_rate: Adam's step size for the actor (its RNN group keeps the policy's ``rnn_lr_scale``);
+    :param learning_rate: Adam's step size for the actor;
         default: the model's initial learning rate, ``lr_schedule(1)``, whatever a previous ``learn`` or
         ``actor_lr_scale`` left in the optimizer
     :return: mean loss over the last tenth of the steps (NaN for 0 steps)
@@ -221,7 +221,7 @@ def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int,
     actor = model.actor
     learning_rate = float(model.lr_schedule(1.0) if learning_rate is None else learning_rate)
     for group in actor.optimizer.param_groups:
-        group["lr"] = learning_rate * group.get("lr_scale", 1.0)
+        group["lr"] = learning_rate
     model.policy.set_training_mode(True)
     losses = []
     for _ in range(int(gradient_steps)):

@@ -39,8 +39,6 @@ class RecurrentTD3Policy(BasePolicy):
     :param activation_fn: Activation function
     :param n_critics: Number of critics (2 for TD3, 1 for RDPG)
     :param share_critic_rnn: Let the twin critics share one history RNN (faster, see ``RecurrentCritic``)
-    :param rnn_lr_scale: Learning rate of the RNN layers relative to the rest (RESeL found a much
-        lower encoder rate necessary for stability on some tasks)
     :param privileged_state_dim: K > 0 makes the critics asymmetric: they also read a privileged state s_t of K
         values that the env gives in ``info["privileged_state"]`` (in simulation, what the observation hides);
         the actor, ``predict`` and exports never need it. 0: the paper's critics
@@ -69,7 +67,6 @@ class RecurrentTD3Policy(BasePolicy):
         activation_fn: type[nn.Module] = nn.ReLU,
         n_critics: int = 2,
         share_critic_rnn: bool = False,
-        rnn_lr_scale: float = 1.0,
         privileged_state_dim: int = 0,
         critic_memory: bool = True,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
@@ -96,7 +93,6 @@ class RecurrentTD3Policy(BasePolicy):
         self.activation_fn = activation_fn
         self.n_critics = n_critics
         self.share_critic_rnn = share_critic_rnn
-        self.rnn_lr_scale = rnn_lr_scale
         if int(privileged_state_dim) != privileged_state_dim or privileged_state_dim < 0:
             raise ValueError(f"privileged_state_dim={privileged_state_dim!r} must be an integer >= 0")
         self.privileged_state_dim = int(privileged_state_dim)
@@ -131,14 +127,7 @@ class RecurrentTD3Policy(BasePolicy):
         self.critic_target.train(False)
 
     def _make_optimizer(self, module: nn.Module, learning_rate: float) -> th.optim.Optimizer:
-        """Two parameter groups, the RNN one tagged with ``lr_scale`` (read by the algorithm's lr update)."""
-        rnn_params = [p for name, p in module.named_parameters() if ".rnn." in name]
-        other_params = [p for name, p in module.named_parameters() if ".rnn." not in name]
-        groups = [
-            {"params": other_params, "lr": learning_rate, "lr_scale": 1.0},
-            {"params": rnn_params, "lr": learning_rate * self.rnn_lr_scale, "lr_scale": self.rnn_lr_scale},
-        ]
-        return self.optimizer_class(groups, lr=learning_rate, **self.optimizer_kwargs)
+        return self.optimizer_class(module.parameters(), lr=learning_rate, **self.optimizer_kwargs)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:
         data = super()._get_constructor_parameters()
@@ -151,7 +140,6 @@ class RecurrentTD3Policy(BasePolicy):
             activation_fn=self.activation_fn,
             n_critics=self.n_critics,
             share_critic_rnn=self.share_critic_rnn,
-            rnn_lr_scale=self.rnn_lr_scale,
             privileged_state_dim=self.privileged_state_dim,
             critic_memory=self.critic_memory,
             optimizer_class=self.optimizer_class,

@@ -83,8 +83,8 @@ class RecurrentTD3(TD3):
 
     :param policy: The policy model to use (``"MlpLstmPolicy"`` or a ``RecurrentTD3Policy`` subclass)
     :param env: The environment to learn from (if registered in Gym, can be str)
-    :param learning_rate: Learning rate for Adam, the same for actor and critics (the RNN layers get
-        ``rnn_lr_scale`` times it, see the policy); it can be a function of the progress remaining
+    :param learning_rate: Learning rate for Adam, the same for actor and critics (the actor's times
+        ``actor_lr_scale``); it can be a function of the progress remaining
     :param buffer_size: Size of the replay buffer, in transitions
     :param learning_starts: How many env steps to collect with random actions before learning starts
     :param batch_size: Number of whole episodes per gradient update
@@ -460,14 +460,13 @@ class RecurrentTD3(TD3):
         return self.anchor_weight * max(0.0, 1.0 - actor_updates / self.anchor_decay_steps)
 
     def _update_learning_rate(self, optimizers: list[th.optim.Optimizer] | th.optim.Optimizer) -> None:
-        # SB3's version gives every param group the same lr; keep the RNN groups' relative scale and the
-        # actor's own scale.
+        # SB3's version gives every optimizer the same lr; keep the actor's own scale.
         learning_rate = self.lr_schedule(self._current_progress_remaining)
         self.logger.record("train/learning_rate", learning_rate)
         for optimizer in optimizers if isinstance(optimizers, list) else [optimizers]:
             scale = self.actor_lr_scale if optimizer is self.actor.optimizer else 1.0
             for group in optimizer.param_groups:
-                group["lr"] = learning_rate * scale * group.get("lr_scale", 1.0)
+                group["lr"] = learning_rate * scale
 
     @staticmethod
     def _time_major(data: EpisodicReplayBufferSamples) -> EpisodicReplayBufferSamples:

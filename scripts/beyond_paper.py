@@ -108,15 +108,16 @@ def main() -> int:
                      "std_search_time": result.std_search_time, "diverged": result.diverged}
             data.append(entry)
             print(cell_row(entry, kept=False), flush=True)
-    # Per condition, the evaluated methods first, then the kept ones in their earlier order.
-    cells = [(c, False) for c in data] + [(c, True) for c in kept]
+    # Per condition, the evaluated methods first, then the kept ones in their earlier order; kept cells carry the
+    # command that made them, so a file kept twice still names its source.
+    cells = [(c, False) for c in data] + [({**c, "command": c.get("command", kept_command)}, True) for c in kept]
     order = {condition: i for i, condition in enumerate(args.conditions)}
     cells.sort(key=lambda item: order[item[0]["condition"]])
     rows = [cell_row(cell, was_kept) for cell, was_kept in cells]
     command = "python scripts/beyond_paper.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    agents = ", ".join(f"{m}: `{s.model_path}`" for m, s in specs.items() if s.model_path)
     kept_agents = {c["method"]: c["model"] for c in kept if c.get("model")}
-    agents = ", ".join(filter(None, [agents, *(f"{m} [k]: `{path}`" for m, path in kept_agents.items())]))
+    agents = ", ".join([*(f"{m}: `{s.model_path}`" for m, s in specs.items() if s.model_path),
+                        *(f"{m} [k]: `{path}`" for m, path in kept_agents.items())])
     kept_note = [f"Rows marked [k] were kept from an earlier run with the same trials (`--keep`): "
                  f"`{kept_command}`.", ""] if kept else []
     lines = ["# Beyond the paper: other turbulence, positions and wind directions", "", f"Command: `{command}`", "",
@@ -125,10 +126,8 @@ def main() -> int:
              f"{args.seed}; search time (s) = mean ± std over successful trials, zigzag pre-search included.", "",
              "| condition | method | success | search time (s) |", "|---|---|---|---|", *rows, ""]
     args.out.write_text("\n".join(lines))
-    # Kept cells carry the command that made them, so a file kept twice still names its source.
-    all_cells = data + [{**c, "command": c.get("command", kept_command)} for c in kept]
-    all_cells.sort(key=lambda c: order[c["condition"]])
-    args.out.with_suffix(".json").write_text(json.dumps({"command": command, "cells": all_cells}, indent=1))
+    args.out.with_suffix(".json").write_text(json.dumps({"command": command, "cells": [c for c, _ in cells]},
+                                                        indent=1))
     return 0
 
 

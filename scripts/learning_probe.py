@@ -29,7 +29,7 @@ import yaml
 from sb3_plume.experiments.curriculum import run_training
 from sb3_plume.experiments.evaluation import EvaluationConfig, evaluate
 from sb3_plume.experiments.policies import ModelPolicy
-from sb3_plume.experiments.settings import TrainSettings, algorithm_class, load_hyperparams
+from sb3_plume.experiments.settings import EXPONENT_NUMBER, TrainSettings, algorithm_class, load_hyperparams
 from sb3_plume.experiments.training import write_json
 
 PROBE_DIR = Path("results/experiments/rl_recipe/learning_probes")
@@ -48,14 +48,9 @@ def first_reach(successes: np.ndarray, walls: np.ndarray, level: float, window: 
 
 
 def parse_override(value: str):
-    """A ``--set`` value as YAML, with ``3e-4`` a float: YAML 1.1 reads exponents without a dot as strings."""
+    """A ``--set`` value as YAML, with ``3e-4`` a float (the string that ``load_hyperparams`` refuses in a file)."""
     parsed = yaml.safe_load(value)
-    if isinstance(parsed, str):
-        try:
-            return float(parsed)
-        except ValueError:
-            return parsed
-    return parsed
+    return float(parsed) if isinstance(parsed, str) and EXPONENT_NUMBER.fullmatch(parsed.strip()) else parsed
 
 
 def main() -> int:

@@ -229,8 +229,8 @@ def accepted_keys(algo: str) -> set[str]:
     return params | ZOO_KEYS | {"curriculum"} | ({"demonstrations"} if hasattr(cls, "add_demonstrations") else set())
 
 
-#: A number in exponent notation without a dot (3e-4), which YAML 1.1 leaves a string.
-_EXPONENT_NUMBER = re.compile(r"[+-]?\d+(\.\d*)?[eE][+-]?\d+")
+#: A number in exponent notation without a dot (3e-4), which YAML 1.1 (PyYAML, rl-zoo3) leaves a string.
+EXPONENT_NUMBER = re.compile(r"[+-]?\d+(\.\d*)?[eE][+-]?\d+")
 
 
 def load_hyperparams(path: Path | str, algo: str, env_id: str = PLUME_TRACKING_ID) -> dict[str, Any]:
@@ -256,7 +256,7 @@ def load_hyperparams(path: Path | str, algo: str, env_id: str = PLUME_TRACKING_I
         raise ValueError(f"{path}: missing key 'policy'")
     for key, value in hyperparams.items():
         # YAML 1.1 (PyYAML, rl-zoo3) reads 3e-4 as a string; SB3 would fail deep inside with an assertion.
-        if isinstance(value, str) and _EXPONENT_NUMBER.fullmatch(value.strip()):
+        if isinstance(value, str) and EXPONENT_NUMBER.fullmatch(value.strip()):
             raise ValueError(f"{path}: {key}: {value!r} is read by YAML as a string, not a number; "
                              f"write {float(value)!r} or !!float {value}")
     if ("noise_type" in hyperparams) != ("noise_std" in hyperparams):

@@ -1,0 +1,44 @@
+# Experiment (docs/experiments/rl_recipe.md): the shipped recipe (rtd3_asymmetric_position.yml) with 3-step
+# returns, the one stage-1 probe that led on every seed (71 % against 64 % of validation trials at zeta = 2, three
+# seeds). Aimed at the recipe's last zeta = 2 failures: an overshoot that ends 60-150 steps later at a wall is a
+# long way for one-step TD to carry the -100 back.
+sb3_plume/PlumeTracking-v0:
+  n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
+  policy: MlpLstmPolicy
+  policy_kwargs: "dict(net_arch=[64], features_dim=64, rnn_hidden_size=64, share_critic_rnn=True, privileged_state_dim=7)"
+  env_kwargs:
+    zeta: 2.0                  # stage 1; `sb3_plume train` sets 2, 3, 4, 5 per stage
+    max_episode_seconds: 200   # T = 200 s in training
+    timeout_is_terminal: true  # the time limit is a -100 failure, no bootstrap (the paper)
+    # NOT the paper (+1): with +1 per detection, staying in the plume (~1 / (1 - gamma)) outweighs the +100
+    # of a source more than ~22 steps away at gamma 0.9; with 0.1 and gamma 0.95 homing wins up to ~76 steps.
+    detection_reward: 0.1
+    observe_position: true     # PROBE: o = (vx, vy, ux, uy, delta, x, y) ...
+    random_source: true        # ... and a random source per episode (5 m inside the walls)
+  n_envs: 8                    # 8 robots stepped as one batch (PlumeTrackingVecEnv)
+  train_freq: [16, "step"]     # learn every 16 batched steps (128 transitions, ~1 episode)
+  gradient_steps: 1            # placeholder: gradient_steps_per_episode decides
+  gradient_steps_per_episode: 4
+  sequence_length: 48          # 48-step training windows ...
+  burn_in: 16                  # ... after 16 memory warm-up steps
+  batch_size: 64               # windows per update
+  autocast_dtype: auto         # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32; fp32 heads
+  max_grad_norm: null          # no clipping
+  learning_rate: !!float 1e-3
+  buffer_size: 1000000
+  gamma: 0.95                  # NOT the paper (0.9): see detection_reward
+  tau: 0.01
+  n_step: 3                    # PROBE: 3-step returns, cut at window and episode ends
+  reuse_critic_memory: true
+  actor_regularization: 0.001  # NOT in the paper: penalise squared pre-tanh actions
+  policy_delay: 1
+  target_policy_noise: 0.111
+  target_noise_clip: 0.111
+  noise_type: normal
+  noise_std: 0.111
+  learning_starts: 145000      # rl-zoo3 only; `sb3_plume train` counts the warm-up in episodes
+  curriculum:                  # `sb3_plume train` only (rl-zoo3 ignores it)
+    episodes: [1500, 2000, 2000, 3000]
+    keep_replay_buffer: true
+    stage_warmup: policy
+    replay_earlier_zetas: 0.2

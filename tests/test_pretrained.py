@@ -42,12 +42,6 @@ def test_every_shipped_readme_says_how_the_agent_was_trained():
             assert "trained by RL" in intro, name
 
 
-def test_a_renamed_agent_loads_under_its_old_name_with_a_warning():
-    for old, new in pretrained.RENAMED.items():
-        with pytest.warns(FutureWarning, match=f"now called '{new}'"):
-            assert pretrained.path(old) == pretrained.path(new)
-
-
 def test_unknown_agent_names_the_available_ones():
     with pytest.raises(ValueError, match="no pretrained agent 'nope'; available"):
         pretrained.path("nope")

@@ -20,8 +20,6 @@ _ROOT = Path(__file__).resolve().parent
 #: ``rtd3`` is the RL-trained RecurrentTD3 agent, ``dagger`` the RecurrentTD3 actor taught by DAgger (no RL).
 DEFAULT_AGENTS: dict[str, str] = {"rtd3": "rtd3_plume", "dagger": "rtd3_dagger_plume", "rdpg": "rdpg_plume",
                                   "td3": "td3_plume"}
-#: Earlier names of shipped agents, still accepted (with a warning) for one release.
-RENAMED: dict[str, str] = {"rtd3_plume_session9": "rtd3_dagger_plume_zeta2to5"}
 
 
 def available() -> list[str]:
@@ -30,13 +28,7 @@ def available() -> list[str]:
 
 
 def path(name: str) -> Path:
-    """Folder of the shipped agent ``name`` (an earlier name in :data:`RENAMED` warns and gives the new one)."""
-    if name in RENAMED:
-        import warnings
-
-        warnings.warn(f"pretrained agent {name!r} is now called {RENAMED[name]!r}; the old name will be removed in "
-                      "the next release", FutureWarning, stacklevel=2)
-        name = RENAMED[name]
+    """Folder of the shipped agent ``name``."""
     if name not in available():
         raise ValueError(f"no pretrained agent {name!r}; available: {', '.join(available()) or 'none'}")
     return _ROOT / name

@@ -9,6 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from sb3_plume.envs.task import PlumeTask, TaskConfig
+from sb3_plume.envs.teacher_labels import TeacherLabels
 from sb3_plume.simulator import PlumeConfig
 
 
@@ -97,6 +98,8 @@ class PlumeTrackingEnv(gym.Env):
       :class:`sb3_plume.envs.task.TaskConfig`
     - ``plume_config``: a full :class:`PlumeConfig`; the keywords above override its fields
     - ``render_mode``: ``"rgb_array"`` or ``"human"``
+    - ``teacher``: ``{"method": "surge-cast", "kwargs": {...}}`` (any hand-coded navigator and its arguments)
+      labels every state with that navigator's action, for RL anchored to a teacher (see Info)
 
     ## Info
 
@@ -110,7 +113,9 @@ class PlumeTrackingEnv(gym.Env):
     ``privileged_state``: a float32 vector of what decides the return but is hidden from the observation, for an
     asymmetric critic in training (never for a policy): the source relative to the robot, the robot's position,
     the time left, zeta and the distance to the nearest wall, each dimensionless
-    (:data:`sb3_plume.envs.task.PRIVILEGED_STATE_NAMES` defines them).
+    (:data:`sb3_plume.envs.task.PRIVILEGED_STATE_NAMES` defines them); with ``teacher`` it ends with one more
+    component, ``teacher_action``: the env action a hand-coded navigator riding along would take here
+    (:mod:`sb3_plume.envs.teacher_labels`).
 
     ## Version History
 
@@ -137,6 +142,7 @@ class PlumeTrackingEnv(gym.Env):
         zigzag_presearch: bool = True,
         plume_config: PlumeConfig | None = None,
         render_mode: str | None = None,
+        teacher: dict[str, Any] | None = None,
         **task_kwargs: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -153,6 +159,7 @@ class PlumeTrackingEnv(gym.Env):
             timeout_is_terminal=bool(timeout_is_terminal), zigzag_presearch=bool(zigzag_presearch), **task_kwargs,
         )
         self.task = PlumeTask(plume, task, n=1)
+        self.teacher = None if teacher is None else TeacherLabels(1, teacher, plume.x_range, plume.y_range)
         self.render_mode = render_mode
         v, w = task.speed, task.wind_obs_max
         low, high = [-v, -v, -w, -w, 0.0], [v, v, w, w, 1.0]
@@ -185,7 +192,8 @@ class PlumeTrackingEnv(gym.Env):
         self._episode_started = True
         if self.render_mode == "human":
             self.render()
-        return self._obs(), self._info(found=False)
+        info = self._info(found=False)
+        return self._obs(), info if self.teacher is None else self.teacher.start(0, info)
 
     def step(self, action):
         if not self._episode_started:
@@ -195,7 +203,10 @@ class PlumeTrackingEnv(gym.Env):
             self._episode_started = False
         if self.render_mode == "human":
             self.render()
-        return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), self._info(bool(found[0]))
+        info = self._info(bool(found[0]))
+        if self.teacher is not None:
+            info = self.teacher.label(0, info)
+        return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
 
     def _obs(self) -> np.ndarray:
         return self.task.observation(self._ids)[0]

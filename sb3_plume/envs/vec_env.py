@@ -14,6 +14,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 
 from sb3_plume.envs.plume_tracking import PlumeTrackingEnv
 from sb3_plume.envs.task import PlumeTask
+from sb3_plume.envs.teacher_labels import TeacherLabels
 
 
 class PlumeTrackingVecEnv(VecEnv):
@@ -28,7 +29,8 @@ class PlumeTrackingVecEnv(VecEnv):
         (``seed()`` is ignored), so episode ``k`` meets the same plume whatever ran before it — what
         lets a resumed training run replay the same episodes
     :param first_episodes: episodes each env has already run (with ``episode_seed``, when resuming)
-    :param env_kwargs: keyword arguments of :class:`PlumeTrackingEnv` (``render_mode`` excepted)
+    :param env_kwargs: keyword arguments of :class:`PlumeTrackingEnv` (``render_mode`` excepted; ``teacher``
+        labels every robot's states with a navigator of its own)
     """
 
     def __init__(self, n_envs: int = 16, episode_seed: Callable[[int, int], int] | None = None,
@@ -37,9 +39,12 @@ class PlumeTrackingVecEnv(VecEnv):
             raise ValueError(f"n_envs={n_envs!r} must be an integer >= 1")
         if env_kwargs.get("render_mode") is not None:
             raise ValueError("PlumeTrackingVecEnv does not render; use PlumeTrackingEnv(render_mode=...)")
+        teacher = env_kwargs.pop("teacher", None)
         # One template env validates the keywords and defines the spaces and configs.
         template = PlumeTrackingEnv(**env_kwargs)
         self.task = PlumeTask(template.task.plume_config, template.task.task, n=int(n_envs))
+        config = template.task.plume_config
+        self.teacher = None if teacher is None else TeacherLabels(int(n_envs), teacher, config.x_range, config.y_range)
         self._rngs = [np.random.default_rng() for _ in range(int(n_envs))]
         self._actions = np.zeros((int(n_envs), 1), dtype=np.float32)
         self._all = np.arange(int(n_envs))
@@ -58,7 +63,7 @@ class PlumeTrackingVecEnv(VecEnv):
             if self._seeds[i] is not None:
                 self._rngs[i] = np.random.default_rng(self._seeds[i])
             self.task.reset(i, self._episode_rng(i), self._options[i] or None)
-            self.reset_infos[i] = self.task.info(i)
+            self.reset_infos[i] = self._first_info(i)
         self._reset_seeds()
         self._reset_options()
         return self.task.observation()
@@ -73,15 +78,22 @@ class PlumeTrackingVecEnv(VecEnv):
         infos: list[dict[str, Any]] = []
         for i in range(self.num_envs):
             info = self.task.info(i)
+            if self.teacher is not None:
+                info = self.teacher.label(i, info)
             info["is_success"] = bool(found[i])
             info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
             if dones[i]:
                 info["terminal_observation"] = obs[i].copy()
                 self.task.reset(i, self._episode_rng(i))
-                self.reset_infos[i] = self.task.info(i)  # the next episode's first info, as DummyVecEnv keeps it
+                self.reset_infos[i] = self._first_info(i)  # the next episode's first info, as DummyVecEnv keeps it
                 obs[i] = self.task.observation(np.array([i]))[0]
             infos.append(info)
         return obs, reward.astype(np.float32), dones, infos
+
+    def _first_info(self, i: int) -> dict[str, Any]:
+        """Env ``i``'s first info of an episode (the teacher, if any, starts on it)."""
+        info = self.task.info(i)
+        return info if self.teacher is None else self.teacher.start(i, info)
 
     def _episode_rng(self, i: int) -> np.random.Generator:
         """The generator that resets env ``i``'s next episode (and counts the episode)."""

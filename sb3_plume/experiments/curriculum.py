@@ -138,7 +138,7 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
             state["initialized_from"] = init_from_weights(model, settings.init_from, settings.algo, settings.device,
                                                           observation_env_kwargs(env_kwargs),
                                                           networks=options.init_from_networks)
-            if getattr(model, "anchor_weight", 0.0) > 0:
+            if getattr(model, "anchor_weight", 0.0) > 0 and getattr(model, "anchor_to", "policy") == "policy":
                 model.set_anchor_policy()  # the loaded actor is what anchor_weight keeps the actor near
         elif stage > 1:
             previous = stage_dir(settings, stage - 1)

@@ -18,9 +18,11 @@ import numpy as np
 
 from sb3_plume import pretrained
 from sb3_plume.envs.task import OBSERVATION_SIZE_WITH_POSITION
+from sb3_plume.navigators import NAVIGATOR_CLASSES, build_navigator
+from sb3_plume.navigators.base import sensed
 
 #: Hand-coded navigators by CLI name.
-NAVIGATOR_METHODS = ("moth", "surge-cast", "bayesian", "infotaxis", "zigzag")
+NAVIGATOR_METHODS = tuple(NAVIGATOR_CLASSES)
 #: Trained models by CLI name; they need ``--model`` unless an agent of the method ships. ``dagger`` is a
 #: RecurrentTD3 actor trained by imitation (:mod:`sb3_plume.imitation`), kept apart from the RL-trained ``rtd3``.
 MODEL_METHODS = ("rtd3", "dagger", "td3", "rdpg", "ppo_lstm")
@@ -51,16 +53,10 @@ class NavigatorPolicy:
         self.navigator = navigator
 
     def reset(self, obs: np.ndarray, info: dict[str, Any]) -> None:
-        self.navigator.reset(_sensed(info))
+        self.navigator.reset(sensed(info))
 
     def act(self, obs: np.ndarray, info: dict[str, Any]) -> np.ndarray:
-        return self.navigator.action(_sensed(info))
-
-
-def _sensed(info: dict[str, Any]) -> dict[str, Any]:
-    """``info`` without what a robot cannot sense, so no navigator can peek at the source."""
-    return {k: v for k, v in info.items()
-            if k not in ("source", "distance_to_source", "is_success", "privileged_state")}
+        return self.navigator.action(sensed(info))
 
 
 class ModelPolicy:
@@ -134,15 +130,6 @@ class PolicySpec:
         if self.method in MODEL_METHODS:
             return ModelPolicy(load_model(self.method, pretrained.resolve(str(self.model_path))))
         return NavigatorPolicy(build_navigator(self.method, **self.kwargs))
-
-
-def build_navigator(method: str, **kwargs: Any):
-    """The hand-coded navigator of ``method`` with its default (recorded) parameters."""
-    from sb3_plume import navigators
-
-    classes = {"moth": "MothNavigator", "surge-cast": "SurgeCastNavigator", "bayesian": "BayesianNavigator",
-               "infotaxis": "InfotaxisNavigator", "zigzag": "ZigzagNavigator"}
-    return getattr(navigators, classes[method])(**kwargs)
 
 
 def _no_constant(name: str):

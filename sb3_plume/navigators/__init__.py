@@ -15,6 +15,19 @@ _LAZY = {
 }
 
 
+#: Class name of each navigator by its CLI name (``sb3_plume evaluate --method``).
+NAVIGATOR_CLASSES = {"moth": "MothNavigator", "surge-cast": "SurgeCastNavigator", "bayesian": "BayesianNavigator",
+                     "infotaxis": "InfotaxisNavigator", "zigzag": "ZigzagNavigator"}
+
+
+def build_navigator(method: str, **kwargs: Any) -> Navigator:
+    """The hand-coded navigator of ``method`` (a key of :data:`NAVIGATOR_CLASSES`), its defaults overridden by
+    ``kwargs``."""
+    if method not in NAVIGATOR_CLASSES:
+        raise ValueError(f"unknown navigator {method!r}; choose one of {', '.join(NAVIGATOR_CLASSES)}")
+    return __getattr__(NAVIGATOR_CLASSES[method])(**kwargs)
+
+
 def __getattr__(name: str) -> Any:
     if name in _LAZY:
         return getattr(import_module(f"sb3_plume.navigators.{_LAZY[name]}"), name)
@@ -22,6 +35,6 @@ def __getattr__(name: str) -> Any:
 
 
 __all__ = [
-    "BayesianNavigator", "InfotaxisNavigator", "MothNavigator", "Navigator", "SourceMap", "SurgeCastNavigator",
-    "ZigzagNavigator", "heading_to_action", "wrap_angle",
+    "NAVIGATOR_CLASSES", "BayesianNavigator", "InfotaxisNavigator", "MothNavigator", "Navigator", "SourceMap",
+    "SurgeCastNavigator", "ZigzagNavigator", "build_navigator", "heading_to_action", "wrap_angle",
 ]

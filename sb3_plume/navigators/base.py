@@ -17,6 +17,13 @@ import numpy as np
 
 #: Largest turn per step (rad): the env's action [-1, 1] maps to [-pi/2, pi/2].
 MAX_TURN = math.pi / 2
+#: Keys of the env's ``info`` that no navigator may read: the env's answers and the critic's inputs.
+HIDDEN_FROM_NAVIGATORS = ("source", "distance_to_source", "is_success", "privileged_state")
+
+
+def sensed(info: dict[str, Any]) -> dict[str, Any]:
+    """``info`` without what a robot cannot sense (:data:`HIDDEN_FROM_NAVIGATORS`), so no navigator can peek."""
+    return {k: v for k, v in info.items() if k not in HIDDEN_FROM_NAVIGATORS}
 
 
 def wrap_angle(angle: float | np.ndarray) -> float | np.ndarray:

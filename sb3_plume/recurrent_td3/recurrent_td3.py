@@ -32,6 +32,9 @@ from sb3_plume.recurrent_td3.type_aliases import Demonstration, EpisodicReplayBu
 
 SelfRecurrentTD3 = TypeVar("SelfRecurrentTD3", bound="RecurrentTD3")
 
+#: What ``anchor_to`` may name: the frozen actor of ``set_anchor_policy``, or a teacher's labels in the
+#: privileged state.
+ANCHOR_TARGETS = ("policy", "teacher")
 #: Accepted ``autocast_dtype`` values and their torch dtypes ("auto" is resolved per machine, see below).
 AUTOCAST_DTYPES: dict[str | None, th.dtype | None] = {None: None, "bfloat16": th.bfloat16, "float16": th.float16,
                                                       "auto": None}
@@ -155,6 +158,11 @@ class RecurrentTD3(TD3):
     :param anchor_decay_steps: The anchor's weight falls linearly from ``anchor_weight`` to 0 over this many actor
         updates after the critic warm-up (0: it stays at ``anchor_weight``); from then on the actor loss is TD3's
         own (Adam makes the step sizes of the normalised and the plain Q term alike)
+    :param anchor_to: What the anchor term pulls the actor towards: ``"policy"``, the frozen actor of
+        :meth:`set_anchor_policy`; ``"teacher"``, a teacher's action at each replayed step, read from the last
+        ``action_dim`` components of the privileged state (the env's ``teacher`` option appends a hand-coded
+        navigator's action there, :mod:`sb3_plume.envs.teacher_labels`): DAgger's labels as the anchor of RL, so
+        the actor is pulled towards the navigator rather than towards the student it started from
     :param n_step: Critic targets over n steps: y_t = sum_{k<m} gamma^k r_{t+k} + gamma^m Q'(o_{t+m}, h_{t+m}), with
         m = min(n, steps left in the replayed sequence), cut at the episode's end (no bootstrap after a terminal
         step) and at the end of the training window (where the window's last next-memory is the bootstrap). 1:
@@ -208,6 +216,7 @@ class RecurrentTD3(TD3):
         critic_warmup_steps: int = 0,
         anchor_weight: float = 0.0,
         anchor_decay_steps: int = 0,
+        anchor_to: str = "policy",
         n_step: int = 1,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -293,6 +302,9 @@ class RecurrentTD3(TD3):
             raise ValueError(f"anchor_decay_steps={anchor_decay_steps!r} must be an integer >= 0")
         self.anchor_weight = float(anchor_weight)
         self.anchor_decay_steps = int(anchor_decay_steps)
+        if anchor_to not in ANCHOR_TARGETS:
+            raise ValueError(f"anchor_to={anchor_to!r} must be one of {', '.join(ANCHOR_TARGETS)}")
+        self.anchor_to = anchor_to
         # The frozen anchor actor (set_anchor_policy): its weights travel with the model, the module is rebuilt.
         self._anchor_weights: dict[str, th.Tensor] | None = None
         self._anchor_actor: th.nn.Module | None = None
@@ -364,7 +376,13 @@ class RecurrentTD3(TD3):
         tb_log_name: str = "run",
         progress_bar: bool = False,
     ) -> tuple[int, BaseCallback]:
-        if getattr(self, "anchor_weight", 0.0) > 0 and getattr(self, "_anchor_weights", None) is None:
+        if getattr(self, "anchor_weight", 0.0) > 0 and self._anchors_to_teacher:
+            action_dim = int(np.prod(self.action_space.shape))
+            if self.privileged_state_dim < action_dim:
+                raise ValueError(f"anchor_to='teacher' reads the teacher's action ({action_dim} values) from the end "
+                                 f"of the privileged state, but privileged_state_dim={self.privileged_state_dim}: "
+                                 "build the env with a teacher and count its action in privileged_state_dim")
+        elif getattr(self, "anchor_weight", 0.0) > 0 and getattr(self, "_anchor_weights", None) is None:
             raise ValueError(f"anchor_weight={self.anchor_weight} needs an anchor policy: call set_anchor_policy() "
                              "after loading the actor to keep near (sb3_plume train does so with --init-from)")
         env_is_reset = reset_num_timesteps or self._last_obs is None
@@ -451,6 +469,10 @@ class RecurrentTD3(TD3):
             anchor.eval()
             self._anchor_actor = anchor
         return self._anchor_actor
+
+    @property
+    def _anchors_to_teacher(self) -> bool:
+        return getattr(self, "anchor_to", "policy") == "teacher"
 
     def current_anchor_weight(self) -> float:
         """``anchor_weight`` after its linear decay over the actor updates past the critic warm-up."""
@@ -737,7 +759,8 @@ class RecurrentTD3(TD3):
                 self.critic.requires_grad_(True)
                 actor_loss = -(q1 * data.mask).sum() / n_real_steps
                 cloning = self.bc_weight > 0 and is_demo is not None
-                anchor_weight = self.current_anchor_weight() if self._anchor_weights is not None else 0.0
+                anchored = self._anchor_weights is not None or self._anchors_to_teacher
+                anchor_weight = self.current_anchor_weight() if anchored else 0.0
                 if cloning or anchor_weight > 0:
                     # TD3+BC: the Q term in units of the batch's mean |Q|, so the weights mean the same at any
                     # reward scale.
@@ -750,7 +773,13 @@ class RecurrentTD3(TD3):
                     bc_loss = (squared_error * demo_mask).sum() / demo_mask.sum().clamp(min=1)
                     actor_loss = actor_loss + self.bc_weight * bc_loss
                     bc_losses.append(bc_loss.item())
-                if anchor_weight > 0:
+                if anchor_weight > 0 and self._anchors_to_teacher:
+                    # The teacher's env action at each replayed step, stored by the env with the privileged
+                    # state, mapped to the actor's [-1, 1] as the buffer's actions are.
+                    low, high = (th.as_tensor(b, device=self.device, dtype=th.float32).reshape(-1)
+                                 for b in (self.action_space.low, self.action_space.high))
+                    anchor_actions = 2.0 * (data.states[..., -actions.shape[-1]:] - low) / (high - low) - 1.0
+                elif anchor_weight > 0:
                     # The anchor's own memory of the replayed history, and its action at every loss step.
                     anchor = self._anchor()
                     with th.no_grad():
@@ -758,6 +787,7 @@ class RecurrentTD3(TD3):
                             anchor_memory = anchor.memory_sequence(data.observations, data.actions, fp32)[:-1]
                         with self._head_precision():
                             anchor_actions = anchor(data.observations, anchor_memory).float()
+                if anchor_weight > 0:
                     anchor_loss = (((actions - anchor_actions) ** 2).sum(dim=-1) * data.mask).sum() / n_real_steps
                     actor_loss = actor_loss + anchor_weight * anchor_loss
                     anchor_losses.append(anchor_loss.item())

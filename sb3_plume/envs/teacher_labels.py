@@ -1,0 +1,71 @@
+"""A hand-coded navigator's action at every state a robot visits, for RL anchored to a teacher.
+
+DAgger labels the student's own states with the navigator's action; RL fine-tuning can use the same labels as its
+anchor, so that the actor is pulled towards the teacher (which is better than the student) rather than towards the
+student it started from. The navigator rides along with each robot: it is reset with the episode's first ``info``
+(after the pre-search, as in DAgger's rollouts and the evaluation) and fed every ``info`` the robot senses, so its
+state follows the trajectory the agent executed. Its action at each step is appended to ``info["privileged_state"]``
+as the component ``teacher_action``: the critic may read it (it is hidden from the actor like the rest of the
+privileged state), and ``RecurrentTD3(anchor_to="teacher")`` pulls the actor towards it.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from sb3_plume.navigators.base import sensed
+
+#: Name of the component that teacher labels add at the end of ``info["privileged_state"]``.
+TEACHER_ACTION = "teacher_action"
+
+
+def check_teacher(teacher: Any) -> dict[str, Any]:
+    """``teacher`` as ``{"method": NAME, "kwargs": {...}}``, checked by building its navigator once.
+
+    :param teacher: a mapping with ``method`` (a hand-coded navigator's CLI name, e.g. ``"surge-cast"``) and
+        optional ``kwargs`` (its constructor arguments, angles in rad)
+    """
+    from sb3_plume.navigators import NAVIGATOR_CLASSES, build_navigator
+
+    if not isinstance(teacher, dict) or set(teacher) - {"method", "kwargs"} or "method" not in teacher:
+        raise ValueError(f"teacher={teacher!r} must be a mapping {{'method': NAME, 'kwargs': {{...}}}} with NAME one "
+                         f"of {', '.join(NAVIGATOR_CLASSES)}")
+    kwargs = teacher.get("kwargs") or {}
+    if not isinstance(kwargs, dict):
+        raise ValueError(f"teacher kwargs={kwargs!r} must be a mapping of navigator arguments")
+    try:
+        build_navigator(str(teacher["method"]), **kwargs)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"teacher={teacher!r}: {exc}") from exc
+    return {"method": str(teacher["method"]), "kwargs": dict(kwargs)}
+
+
+class TeacherLabels:
+    """One navigator per robot, labelling each robot's states with the navigator's env action (in [-1, 1]).
+
+    :param n: number of robots
+    :param teacher: see :func:`check_teacher`
+    :param x_range: the search area along x (m), known to the navigator
+    :param y_range: the search area along y (m)
+    """
+
+    def __init__(self, n: int, teacher: dict[str, Any], x_range: tuple[float, float],
+                 y_range: tuple[float, float]) -> None:
+        from sb3_plume.navigators import build_navigator
+
+        self.teacher = check_teacher(teacher)
+        kwargs = {"x_range": tuple(x_range), "y_range": tuple(y_range), **self.teacher["kwargs"]}
+        self.navigators = [build_navigator(self.teacher["method"], **kwargs) for _ in range(int(n))]
+
+    def start(self, i: int, info: dict[str, Any]) -> dict[str, Any]:
+        """Reset robot ``i``'s navigator on its episode's first ``info``; that info, labelled."""
+        self.navigators[i].reset(sensed(info))
+        return self.label(i, info)
+
+    def label(self, i: int, info: dict[str, Any]) -> dict[str, Any]:
+        """``info`` with robot ``i``'s navigator action appended to its privileged state (the navigator steps)."""
+        action = np.asarray(self.navigators[i].action(sensed(info)), dtype=np.float32).reshape(-1)
+        info["privileged_state"] = np.concatenate([info["privileged_state"], np.clip(action, -1.0, 1.0)])
+        return info

@@ -6,7 +6,8 @@ student it started from. The navigator rides along with each robot: it is reset 
 (after the pre-search, as in DAgger's rollouts and the evaluation) and fed every ``info`` the robot senses, so its
 state follows the trajectory the agent executed. Its action at each step is appended to ``info["privileged_state"]``
 as the component ``teacher_action``: the critic may read it (it is hidden from the actor like the rest of the
-privileged state), and ``RecurrentTD3(anchor_to="teacher")`` pulls the actor towards it.
+privileged state), and ``RecurrentTD3(anchor_to="teacher")`` pulls the actor towards it. Under the reflection
+y -> -y the label changes sign, as the turn does (mirror augmentation: ``mirror_state`` ends with -1).
 """
 
 from __future__ import annotations

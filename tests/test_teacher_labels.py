@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 import torch as th
 from cue_recall import CueRecallEnv
+from privileged_cue_recall import PrivilegedCueRecallEnv
 
 import sb3_plume  # noqa: F401  (registers the env)
 from sb3_plume.envs import PlumeTrackingVecEnv
@@ -69,19 +70,11 @@ def test_a_bad_teacher_is_a_clear_error(teacher, message):
         gym.make("sb3_plume/PlumeTracking-v0", teacher=teacher)
 
 
-class OppositeTeacherCueRecall(CueRecallEnv):
+class OppositeTeacherCueRecall(PrivilegedCueRecallEnv):
     """CueRecall whose privileged state is a teacher's label: the opposite of the cue, against the reward."""
 
     def _state(self) -> dict[str, Any]:
         return {"privileged_state": np.array([-self._cue], dtype=np.float32)}
-
-    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        obs, _ = super().reset(seed=seed, options=options)
-        return obs, self._state()
-
-    def step(self, action: np.ndarray):
-        obs, reward, terminated, truncated, _ = super().step(action)
-        return obs, reward, terminated, truncated, self._state()
 
 
 def agreement_with_the_teacher(anchor_weight: float) -> float:

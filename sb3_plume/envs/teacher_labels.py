@@ -16,10 +16,8 @@ from typing import Any
 
 import numpy as np
 
+from sb3_plume.navigators import NAVIGATOR_CLASSES, build_navigator
 from sb3_plume.navigators.base import sensed
-
-#: Name of the component that teacher labels add at the end of ``info["privileged_state"]``.
-TEACHER_ACTION = "teacher_action"
 
 
 def check_teacher(teacher: Any) -> dict[str, Any]:
@@ -28,8 +26,6 @@ def check_teacher(teacher: Any) -> dict[str, Any]:
     :param teacher: a mapping with ``method`` (a hand-coded navigator's CLI name, e.g. ``"surge-cast"``) and
         optional ``kwargs`` (its constructor arguments, angles in rad)
     """
-    from sb3_plume.navigators import NAVIGATOR_CLASSES, build_navigator
-
     if not isinstance(teacher, dict) or set(teacher) - {"method", "kwargs"} or "method" not in teacher:
         raise ValueError(f"teacher={teacher!r} must be a mapping {{'method': NAME, 'kwargs': {{...}}}} with NAME one "
                          f"of {', '.join(NAVIGATOR_CLASSES)}")
@@ -54,8 +50,6 @@ class TeacherLabels:
 
     def __init__(self, n: int, teacher: dict[str, Any], x_range: tuple[float, float],
                  y_range: tuple[float, float]) -> None:
-        from sb3_plume.navigators import build_navigator
-
         self.teacher = check_teacher(teacher)
         kwargs = {"x_range": tuple(x_range), "y_range": tuple(y_range), **self.teacher["kwargs"]}
         self.navigators = [build_navigator(self.teacher["method"], **kwargs) for _ in range(int(n))]

@@ -267,24 +267,6 @@ def add_stage_demonstrations(model: BaseAlgorithm, config: dict[str, Any], env_k
     return stats
 
 
-def load_model_weights(model: BaseAlgorithm, weights: dict[str, Any], device: str) -> None:
-    """A saved model's networks and optimizer states into ``model``; optimizer states laid out otherwise (saved by
-    a version whose optimizers had another number of parameter groups) are dropped with a warning, the networks
-    kept, and the optimizers start fresh."""
-    try:
-        model.set_parameters(weights, exact_match=True, device=device)
-    except ValueError as exc:
-        if "parameter groups" not in str(exc):
-            raise
-        import warnings
-
-        model.policy.load_state_dict(weights["policy"])
-        for module in (model.policy.actor, model.policy.critic):
-            module.optimizer = model.policy._make_optimizer(module, model.lr_schedule(1))
-        warnings.warn(f"the saved optimizer states do not fit this version's optimizers ({exc}): the networks are "
-                      "loaded, the optimizers start fresh", UserWarning, stacklevel=2)
-
-
 def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
                       observation: dict[str, Any] | None = None, networks: str = "all") -> str:
     """Load the weights of ``source`` into ``model`` (fine-tuning); return where they came from.
@@ -323,7 +305,8 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
         elif is_export:
             model.policy.load_state_dict(weights)
         else:
-            load_model_weights(model, weights, device)
+            # RecurrentTD3 drops optimizer states of an older layout with a warning (its set_parameters).
+            model.set_parameters(weights, exact_match=True, device=device)
     except (RuntimeError, KeyError, ValueError) as exc:
         # load_state_dict lists every mismatched tensor on its own line: the first one says enough.
         detail = "; ".join(str(exc).strip().splitlines()[:2])

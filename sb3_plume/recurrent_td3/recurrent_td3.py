@@ -820,6 +820,27 @@ class RecurrentTD3(TD3):
 
     # --- saving --------------------------------------------------------------------------------
 
+    def set_parameters(self, load_path_or_dict, exact_match: bool = True, device: th.device | str = "auto") -> None:
+        """SB3's ``set_parameters``; optimizer states laid out otherwise (saved by a version whose optimizers had
+        another number of parameter groups: the RNN learning rate apart from the heads') are dropped with a
+        warning, the networks loaded and the optimizers started fresh, so that ``load`` and ``--init-from`` read
+        such models."""
+        try:
+            super().set_parameters(load_path_or_dict, exact_match=exact_match, device=device)
+        except ValueError as exc:
+            if "parameter groups" not in str(exc):
+                raise
+            params = load_path_or_dict
+            if not isinstance(params, dict):
+                from stable_baselines3.common.save_util import load_from_zip_file
+
+                _, params, _ = load_from_zip_file(load_path_or_dict, device=device)
+            self.policy.load_state_dict(params["policy"])
+            for module in (self.policy.actor, self.policy.critic):
+                module.optimizer = self.policy._make_optimizer(module, self.lr_schedule(1))
+            warnings.warn(f"the saved optimizer states do not fit this version's optimizers ({exc}): the networks "
+                          "are loaded, the optimizers start fresh", UserWarning, stacklevel=2)
+
     def load_replay_buffer(
         self,
         path: str | pathlib.Path | io.BufferedIOBase,

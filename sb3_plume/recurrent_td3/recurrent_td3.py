@@ -22,6 +22,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.noise import ActionNoise
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import load_from_zip_file
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule, TrainFreq, TrainFrequencyUnit
 from stable_baselines3.common.utils import polyak_update
 
@@ -832,8 +833,6 @@ class RecurrentTD3(TD3):
                 raise
             params = load_path_or_dict
             if not isinstance(params, dict):
-                from stable_baselines3.common.save_util import load_from_zip_file
-
                 _, params, _ = load_from_zip_file(load_path_or_dict, device=device)
             self.policy.load_state_dict(params["policy"])
             for module in (self.policy.actor, self.policy.critic):

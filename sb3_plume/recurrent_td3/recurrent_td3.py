@@ -826,15 +826,15 @@ class RecurrentTD3(TD3):
         another number of parameter groups: the RNN learning rate apart from the heads') are dropped with a
         warning, the networks loaded and the optimizers started fresh, so that ``load`` and ``--init-from`` read
         such models."""
+        # Read a zip once here (as SB3's own set_parameters would), so that the fallback needs no second read.
+        params = (load_path_or_dict if isinstance(load_path_or_dict, dict)
+                  else load_from_zip_file(load_path_or_dict, device=device)[1])
         try:
-            super().set_parameters(load_path_or_dict, exact_match=exact_match, device=device)
+            super().set_parameters(params, exact_match=exact_match, device=device)
         except ValueError as exc:
             if "parameter groups" not in str(exc):
                 raise
-            params = load_path_or_dict
-            if not isinstance(params, dict):
-                _, params, _ = load_from_zip_file(load_path_or_dict, device=device)
-            self.policy.load_state_dict(params["policy"])
+            self.policy.load_state_dict(params["policy"], strict=exact_match)
             for module in (self.policy.actor, self.policy.critic):
                 module.optimizer = self.policy._make_optimizer(module, self.lr_schedule(1))
             warnings.warn(f"the saved optimizer states do not fit this version's optimizers ({exc}): the networks "

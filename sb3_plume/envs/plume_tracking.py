@@ -100,6 +100,10 @@ class PlumeTrackingEnv(gym.Env):
     - ``render_mode``: ``"rgb_array"`` or ``"human"``
     - ``teacher``: ``{"method": "surge-cast", "kwargs": {...}}`` (any hand-coded navigator and its arguments)
       labels every state with that navigator's action, for RL anchored to a teacher (see Info)
+    - ``residual_to``: ``{"method": "surge-cast", "kwargs": {...}}`` makes the agent a correction of that
+      navigator (residual policy learning, Silver et al. 2018): the navigator rides along, the env executes
+      clip(navigator's action + action, -1, 1), and the observation ends with the navigator's action (one more
+      component, in [-1, 1]), so an agent that outputs 0 is the navigator after the zigzag pre-search
 
     ## Info
 
@@ -143,6 +147,7 @@ class PlumeTrackingEnv(gym.Env):
         plume_config: PlumeConfig | None = None,
         render_mode: str | None = None,
         teacher: dict[str, Any] | None = None,
+        residual_to: dict[str, Any] | None = None,
         **task_kwargs: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -160,11 +165,16 @@ class PlumeTrackingEnv(gym.Env):
         )
         self.task = PlumeTask(plume, task, n=1)
         self.teacher = None if teacher is None else TeacherLabels(1, teacher, plume.x_range, plume.y_range)
+        self.residual_base = None if residual_to is None else TeacherLabels(1, residual_to, plume.x_range,
+                                                                             plume.y_range)
+        self._base_action = np.zeros(1, dtype=np.float32)  # the navigator's action in the current state
         self.render_mode = render_mode
         v, w = task.speed, task.wind_obs_max
         low, high = [-v, -v, -w, -w, 0.0], [v, v, w, w, 1.0]
         if task.observe_position:
             low, high = low + [-1.0, -1.0], high + [1.0, 1.0]
+        if self.residual_base is not None:
+            low, high = low + [-1.0], high + [1.0]
         self.observation_space = spaces.Box(low=np.array(low, dtype=np.float32), high=np.array(high, dtype=np.float32),
                                             dtype=np.float32)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
@@ -193,23 +203,31 @@ class PlumeTrackingEnv(gym.Env):
         if self.render_mode == "human":
             self.render()
         info = self._info(found=False)
+        if self.residual_base is not None:
+            self._base_action = self.residual_base.begin(0, info)
         return self._obs(), info if self.teacher is None else self.teacher.start(0, info)
 
     def step(self, action):
         if not self._episode_started:
             raise RuntimeError("call reset() before step()")
-        reward, terminated, truncated, found = self.task.step(np.asarray(action), self._ids)
+        action = np.asarray(action, dtype=np.float32)
+        if self.residual_base is not None:
+            action = np.clip(action.reshape(1) + self._base_action, -1.0, 1.0)
+        reward, terminated, truncated, found = self.task.step(action, self._ids)
         if terminated[0] or truncated[0]:
             self._episode_started = False
         if self.render_mode == "human":
             self.render()
         info = self._info(bool(found[0]))
+        if self.residual_base is not None:
+            self._base_action = self.residual_base.action(0, info)
         if self.teacher is not None:
             info = self.teacher.label(0, info)
         return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
 
     def _obs(self) -> np.ndarray:
-        return self.task.observation(self._ids)[0]
+        obs = self.task.observation(self._ids)[0]
+        return obs if self.residual_base is None else np.concatenate([obs, self._base_action])
 
     def _info(self, found: bool) -> dict[str, Any]:
         info = self.task.info(0)

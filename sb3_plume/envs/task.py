@@ -41,7 +41,8 @@ OBSERVATION_SIZE_WITH_POSITION = 7
 DELTA_ENCODINGS = ("linear", "log")
 #: Task settings that change what an observation means (not its size alone): a policy trained with them needs
 #: the same at test time, so they travel with the model (``observation_env_kwargs``).
-OBSERVATION_KEYWORDS = ("observe_position", "delta_max", "delta_encoding", "wind_obs_max")
+#: ``residual_to`` adds the base navigator's action to the observation and to what the agent's action means.
+OBSERVATION_KEYWORDS = ("observe_position", "delta_max", "delta_encoding", "wind_obs_max", "residual_to")
 
 
 def observation_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:

@@ -8,6 +8,10 @@ state follows the trajectory the agent executed. Its action at each step is appe
 as the component ``teacher_action``: the critic may read it (it is hidden from the actor like the rest of the
 privileged state), and ``RecurrentTD3(anchor_to="teacher")`` pulls the actor towards it. Under the reflection
 y -> -y the label changes sign, as the turn does (mirror augmentation: ``mirror_state`` ends with -1).
+
+The same riding navigators are the base of a residual agent (the env's ``residual_to``): there the navigator's
+action is added to the agent's and shown in the observation instead (:meth:`TeacherLabels.begin`,
+:meth:`TeacherLabels.action`).
 """
 
 from __future__ import annotations
@@ -61,6 +65,15 @@ class TeacherLabels:
 
     def label(self, i: int, info: dict[str, Any]) -> dict[str, Any]:
         """``info`` with robot ``i``'s navigator action appended to its privileged state (the navigator steps)."""
-        action = np.asarray(self.navigators[i].action(sensed(info)), dtype=np.float32).reshape(-1)
-        info["privileged_state"] = np.concatenate([info["privileged_state"], np.clip(action, -1.0, 1.0)])
+        info["privileged_state"] = np.concatenate([info["privileged_state"], self.action(i, info)])
         return info
+
+    def begin(self, i: int, info: dict[str, Any]) -> np.ndarray:
+        """Reset robot ``i``'s navigator on its episode's first ``info``; its action there."""
+        self.navigators[i].reset(sensed(info))
+        return self.action(i, info)
+
+    def action(self, i: int, info: dict[str, Any]) -> np.ndarray:
+        """Robot ``i``'s navigator action for the state ``info`` describes, clipped to [-1, 1] (the navigator steps)."""
+        action = np.asarray(self.navigators[i].action(sensed(info)), dtype=np.float32).reshape(-1)
+        return np.clip(action, -1.0, 1.0)

@@ -30,7 +30,8 @@ class PlumeTrackingVecEnv(VecEnv):
         lets a resumed training run replay the same episodes
     :param first_episodes: episodes each env has already run (with ``episode_seed``, when resuming)
     :param env_kwargs: keyword arguments of :class:`PlumeTrackingEnv` (``render_mode`` excepted; ``teacher``
-        labels every robot's states with a navigator of its own)
+        labels every robot's states with a navigator of its own, and ``residual_to`` gives every robot its own
+        base navigator)
     """
 
     def __init__(self, n_envs: int = 16, episode_seed: Callable[[int, int], int] | None = None,
@@ -40,11 +41,15 @@ class PlumeTrackingVecEnv(VecEnv):
         if env_kwargs.get("render_mode") is not None:
             raise ValueError("PlumeTrackingVecEnv does not render; use PlumeTrackingEnv(render_mode=...)")
         teacher = env_kwargs.pop("teacher", None)
+        residual_to = env_kwargs.get("residual_to")
         # One template env validates the keywords and defines the spaces and configs.
         template = PlumeTrackingEnv(**env_kwargs)
         self.task = PlumeTask(template.task.plume_config, template.task.task, n=int(n_envs))
         config = template.task.plume_config
         self.teacher = None if teacher is None else TeacherLabels(int(n_envs), teacher, config.x_range, config.y_range)
+        self.residual_base = None if residual_to is None else TeacherLabels(int(n_envs), residual_to, config.x_range,
+                                                                             config.y_range)
+        self._base_actions = np.zeros((int(n_envs), 1), dtype=np.float32)  # each base navigator's current action
         self._rngs = [np.random.default_rng() for _ in range(int(n_envs))]
         self._actions = np.zeros((int(n_envs), 1), dtype=np.float32)
         self._all = np.arange(int(n_envs))
@@ -66,10 +71,12 @@ class PlumeTrackingVecEnv(VecEnv):
             self.reset_infos[i] = self._first_info(i)
         self._reset_seeds()
         self._reset_options()
-        return self.task.observation()
+        return self._observation(self.task.observation())
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, 1)
+        if self.residual_base is not None:
+            self._actions = np.clip(self._actions + self._base_actions, -1.0, 1.0)
 
     def step_wait(self) -> VecEnvStepReturn:
         reward, terminated, truncated, found = self.task.step(self._actions[:, 0], self._all)
@@ -80,19 +87,31 @@ class PlumeTrackingVecEnv(VecEnv):
             info = self.task.info(i)
             if self.teacher is not None:
                 info = self.teacher.label(i, info)
+            if self.residual_base is not None:
+                self._base_actions[i] = self.residual_base.action(i, info)
             info["is_success"] = bool(found[i])
             info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
             if dones[i]:
-                info["terminal_observation"] = obs[i].copy()
+                info["terminal_observation"] = self._observation(obs[i:i + 1], [i])[0]
                 self.task.reset(i, self._episode_rng(i))
                 self.reset_infos[i] = self._first_info(i)  # the next episode's first info, as DummyVecEnv keeps it
                 obs[i] = self.task.observation(np.array([i]))[0]
             infos.append(info)
-        return obs, reward.astype(np.float32), dones, infos
+        return self._observation(obs), reward.astype(np.float32), dones, infos
+
+    def _observation(self, obs: np.ndarray, ids: Sequence[int] | None = None) -> np.ndarray:
+        """The robots' observations (rows of ``ids``, default all), ending with the base navigator's action where
+        the agent is a residual."""
+        if self.residual_base is None:
+            return obs
+        base = self._base_actions if ids is None else self._base_actions[list(ids)]
+        return np.concatenate([obs, base], axis=1)
 
     def _first_info(self, i: int) -> dict[str, Any]:
         """Env ``i``'s first info of an episode (the teacher, if any, starts on it)."""
         info = self.task.info(i)
+        if self.residual_base is not None:
+            self._base_actions[i] = self.residual_base.begin(i, info)
         return info if self.teacher is None else self.teacher.start(i, info)
 
     def _episode_rng(self, i: int) -> np.random.Generator:

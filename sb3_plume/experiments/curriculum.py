@@ -172,7 +172,8 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         resumed = "rng" in state
         state["demonstrations"] = add_stage_demonstrations(model, hyperparams["demonstrations"],
                                                            {**env_kwargs, "zeta": zeta}, seed, pretrain=not resumed)
-    continues_policy = stage > 1 or from_init
+    # A zero-initialised residual actor is a policy too (its base navigator): its warm-up may act with it.
+    continues_policy = stage > 1 or from_init or getattr(model.policy, "zero_initial_action", False)
     curriculum = CurriculumStageCallback(stage, zeta, settings.stage_episodes(stage),
                                          settings.warmup_episodes(stage), state.get("stage_episodes", 0),
                                          state.get("episodes_log"), progress=settings.progress,

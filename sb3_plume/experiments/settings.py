@@ -57,8 +57,9 @@ class CurriculumOptions:
     :param episodes: episodes of stages 1-4, used when ``--episodes`` is not given (None: the paper's 10K each)
     :param keep_replay_buffer: stage k > 1 starts with stage k - 1's replay buffer (saved at its end) instead of
         an empty one
-    :param stage_warmup: how the warm-up episodes of a stage that continues a trained policy (stage k > 1, or the
-        first stage of an ``--init-from`` call) act: "random" (the paper) or "policy" (recurrent algorithms only)
+    :param stage_warmup: how the warm-up episodes of a stage that continues a trained policy (stage k > 1, the
+        first stage of an ``--init-from`` call, or a residual actor that starts at zero, ``zero_initial_action``)
+        act: "random" (the paper) or "policy" (recurrent algorithms only)
     :param replay_earlier_zetas: probability that an episode of stage k > 1 draws its zeta uniformly among the
         earlier stages' instead of the stage's own
     :param init_from_networks: what ``--init-from`` loads: "all" (actor and critics, and a saved model's optimizer

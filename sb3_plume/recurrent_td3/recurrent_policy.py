@@ -44,6 +44,8 @@ class RecurrentTD3Policy(BasePolicy):
         the actor, ``predict`` and exports never need it. 0: the paper's critics
     :param critic_memory: ``False`` (with ``privileged_state_dim``): critics without a history RNN, MLPs of
         (o_t, s_t, a_t), the cheaper asymmetric variant
+    :param zero_initial_action: Start the actor's output layer at zero, so that its first actions are 0: a
+        residual agent (the env's ``residual_to``) then starts as its base navigator (residual policy learning)
     :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the optimizer
     :param normalize_images: Unused (observations are vectors); kept for SB3's constructor contract
@@ -69,6 +71,7 @@ class RecurrentTD3Policy(BasePolicy):
         share_critic_rnn: bool = False,
         privileged_state_dim: int = 0,
         critic_memory: bool = True,
+        zero_initial_action: bool = False,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = False,
@@ -97,6 +100,7 @@ class RecurrentTD3Policy(BasePolicy):
             raise ValueError(f"privileged_state_dim={privileged_state_dim!r} must be an integer >= 0")
         self.privileged_state_dim = int(privileged_state_dim)
         self.critic_memory = bool(critic_memory)
+        self.zero_initial_action = bool(zero_initial_action)
         self.obs_dim = int(np.prod(observation_space.shape))
         self.action_dim = get_action_dim(action_space)
         self._build(lr_schedule)
@@ -111,6 +115,10 @@ class RecurrentTD3Policy(BasePolicy):
             activation_fn=self.activation_fn,
         )
         self.actor = RecurrentActor(self.obs_dim, self.action_dim, **sizes)
+        if self.zero_initial_action:
+            output_layer = self.actor.head[0][-1]
+            nn.init.zeros_(output_layer.weight)
+            nn.init.zeros_(output_layer.bias)
         self.actor_target = RecurrentActor(self.obs_dim, self.action_dim, **sizes)
         critic_kwargs = dict(sizes, n_critics=self.n_critics, share_memory=self.share_critic_rnn,
                              state_dim=self.privileged_state_dim, use_memory=self.critic_memory)
@@ -142,6 +150,7 @@ class RecurrentTD3Policy(BasePolicy):
             share_critic_rnn=self.share_critic_rnn,
             privileged_state_dim=self.privileged_state_dim,
             critic_memory=self.critic_memory,
+            zero_initial_action=self.zero_initial_action,
             optimizer_class=self.optimizer_class,
             optimizer_kwargs=self.optimizer_kwargs,
         )

@@ -1,0 +1,112 @@
+"""Residual agents: the env's ``residual_to`` adds the agent's action to a base navigator's, shows the agent that
+navigator's action, and an actor with ``zero_initial_action`` starts as the navigator."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch as th
+
+import sb3_plume  # noqa: F401  (registers the env)
+from sb3_plume.envs import PlumeTrackingVecEnv
+from sb3_plume.experiments.evaluation import EvaluationConfig, make_env, run_trial
+from sb3_plume.experiments.policies import ModelPolicy, NavigatorPolicy, build_navigator
+from sb3_plume.recurrent_td3 import RecurrentTD3
+
+th.set_num_threads(1)
+BASE = {"method": "surge-cast", "kwargs": {"wall_margin": 6, "lost_time": 3, "max_casts": 8}}
+ENV_KWARGS = dict(observe_position=True, random_source=True, max_episode_seconds=120)
+
+
+def test_a_zero_residual_drives_the_robot_as_its_navigator_does():
+    residual = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **ENV_KWARGS)
+    labelled = gym.make("sb3_plume/PlumeTracking-v0", teacher=BASE, **ENV_KWARGS)
+    obs, _ = residual.reset(seed=3)
+    plain_obs, info = labelled.reset(seed=3)
+    assert residual.observation_space.shape == (8,) and obs.shape == (8,)
+    steps, done = 0, False
+    while not done:
+        navigator_action = info["privileged_state"][-1:]
+        np.testing.assert_allclose(obs[:-1], plain_obs, atol=1e-6)
+        assert obs[-1] == pytest.approx(float(navigator_action[0]), abs=1e-6)  # the agent sees what it corrects
+        obs, reward, terminated, truncated, _ = residual.step(np.zeros(1, dtype=np.float32))
+        plain_obs, plain_reward, plain_terminated, _, info = labelled.step(navigator_action)
+        assert reward == plain_reward and terminated == plain_terminated
+        done = terminated or truncated
+        steps += 1
+    assert steps > 5
+
+
+def test_the_residual_is_added_to_the_navigators_action_and_clipped():
+    residual = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **ENV_KWARGS)
+    plain = gym.make("sb3_plume/PlumeTracking-v0", **ENV_KWARGS)
+    obs, _ = residual.reset(seed=5)
+    plain.reset(seed=5)
+    rng = np.random.default_rng(0)
+    for _ in range(15):
+        correction = rng.uniform(-2, 2, 1).astype(np.float32)  # beyond [-1, 1]: the sum is clipped
+        executed = np.clip(obs[-1:] + correction, -1.0, 1.0)
+        obs, _, terminated, truncated, _ = residual.step(correction)
+        plain_obs, _, plain_terminated, _, _ = plain.step(executed)
+        np.testing.assert_allclose(obs[:-1], plain_obs, atol=1e-6)
+        if terminated or truncated:
+            break
+
+
+def test_the_batched_env_adds_each_robots_navigator_as_the_single_env_does():
+    venv = PlumeTrackingVecEnv(2, residual_to=BASE, **ENV_KWARGS)
+    venv.seed(7)
+    batch = venv.reset()
+    env = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **ENV_KWARGS)
+    obs, _ = env.reset(seed=8)  # robot 1 of the batch is seeded with seed + 1
+    assert venv.observation_space.shape == (8,)
+    np.testing.assert_allclose(batch[1], obs, atol=1e-6)
+    rng = np.random.default_rng(1)
+    for _ in range(400):
+        actions = rng.uniform(-0.5, 0.5, (2, 1)).astype(np.float32)
+        batch, _, dones, infos = venv.step(actions)
+        obs, _, terminated, truncated, _ = env.step(actions[1])
+        if dones[1]:
+            assert terminated or truncated
+            np.testing.assert_allclose(infos[1]["terminal_observation"], obs, atol=1e-6)
+            break
+        np.testing.assert_allclose(batch[1], obs, atol=1e-6)
+    else:
+        pytest.fail("robot 1's episode did not end in 400 steps")
+
+
+def test_a_bad_base_navigator_is_a_clear_error():
+    with pytest.raises(ValueError, match="unknown navigator 'nope'"):
+        gym.make("sb3_plume/PlumeTracking-v0", residual_to={"method": "nope"})
+
+
+def test_a_zero_initial_actor_acts_as_its_base_navigator_and_evaluation_rebuilds_the_residual(tmp_path):
+    env = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **ENV_KWARGS)
+    model = RecurrentTD3("MlpLstmPolicy", env, seed=0, policy_kwargs=dict(
+        net_arch=[8], features_dim=8, rnn_hidden_size=8, zero_initial_action=True))
+    obs, _ = env.reset(seed=1)
+    action, _ = model.predict(obs, state=None, episode_start=np.ones(1, dtype=bool))
+    assert action.tolist() == [0.0]
+    model.observation_env_kwargs = {"observe_position": True, "residual_to": BASE}
+    model.save(tmp_path / "residual.zip")
+    loaded = RecurrentTD3.load(tmp_path / "residual.zip", device="cpu")
+    assert loaded.policy.zero_initial_action
+    # The evaluation builds its env from what the model recorded: the base navigator comes back with it, and the
+    # zero residual's trial is the navigator's after the same zigzag pre-search, step for step.
+    policy = ModelPolicy(loaded)
+    config = EvaluationConfig(zeta=2.0, episodes=1, seed=1, source=None, env_kwargs={"random_source": True})
+    trial_env = make_env(config, policy)
+    assert trial_env.observation_space.shape == (8,)
+    record = run_trial(trial_env, policy, config, 0, 11)
+    navigator = AfterPresearch(build_navigator("surge-cast", **BASE["kwargs"]))
+    navigator.env_kwargs = {"observe_position": True}
+    reference = run_trial(make_env(config, navigator), navigator, config, 0, 11)
+    assert record.trajectory == reference.trajectory and len(record.trajectory) > 10
+    assert (record.outcome, record.search_time) == (reference.outcome, reference.search_time)
+
+
+class AfterPresearch(NavigatorPolicy):
+    """The navigator acting from the first detection on, after the env's zigzag pre-search (as a residual's base)."""
+
+    zigzag_presearch = True

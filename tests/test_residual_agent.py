@@ -110,3 +110,23 @@ class AfterPresearch(NavigatorPolicy):
     """The navigator acting from the first detection on, after the env's zigzag pre-search (as a residual's base)."""
 
     zigzag_presearch = True
+
+
+def test_a_residual_trained_without_the_presearch_is_its_navigator_from_the_start(tmp_path):
+    kwargs = dict(ENV_KWARGS, zigzag_presearch=False)
+    env = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **kwargs)
+    model = RecurrentTD3("MlpLstmPolicy", env, seed=0, policy_kwargs=dict(
+        net_arch=[8], features_dim=8, rnn_hidden_size=8, zero_initial_action=True))
+    model.observation_env_kwargs = {"observe_position": True, "residual_to": BASE, "zigzag_presearch": False}
+    model.save(tmp_path / "own_search.zip")
+    policy = ModelPolicy(RecurrentTD3.load(tmp_path / "own_search.zip", device="cpu"))
+    assert policy.zigzag_presearch is False and "zigzag_presearch" not in policy.env_kwargs
+    config = EvaluationConfig(zeta=2.0, episodes=1, seed=1, source=None, env_kwargs={"random_source": True})
+    record = run_trial(make_env(config, policy), policy, config, 0, 11)
+    # The navigator evaluated on its own: no pre-search by the env, the same trial step for step.
+    navigator = NavigatorPolicy(build_navigator("surge-cast", **BASE["kwargs"]))
+    navigator.env_kwargs = {"observe_position": True}
+    reference = run_trial(make_env(config, navigator), navigator, config, 0, 11)
+    assert record.presearch_seconds == 0.0 and len(record.trajectory) > 10
+    assert record.trajectory == reference.trajectory
+    assert (record.outcome, record.search_time) == (reference.outcome, reference.search_time)

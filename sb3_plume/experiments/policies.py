@@ -81,6 +81,8 @@ class ModelPolicy:
             self.env_kwargs = dict(recorded)
         else:
             self.env_kwargs = {"observe_position": True} if shape == (OBSERVATION_SIZE_WITH_POSITION,) else {}
+        # A model trained without the env's pre-search (zigzag_presearch False) searches for the plume itself.
+        self.zigzag_presearch = bool(self.env_kwargs.pop("zigzag_presearch", True))
         self._state = None
         self._episode_start = np.ones(1, dtype=bool)
 

@@ -39,11 +39,12 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    # Bad input raises ValueError (or FileNotFoundError) with a message naming it; anything else, a KeyError
+    # included, is a bug and keeps its traceback.
     try:
         return int(args.func(args) or 0)
-    except (ValueError, FileNotFoundError, KeyError) as exc:
-        message = exc.args[0] if isinstance(exc, KeyError) and exc.args else exc
-        print(f"sb3_plume {args.command}: error: {message}", file=sys.stderr)
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"sb3_plume {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print(f"sb3_plume {args.command}: interrupted", file=sys.stderr)

@@ -320,11 +320,11 @@ def load_actor_weights(model: BaseAlgorithm, policy_weights: dict[str, Any]) -> 
     parts = ("actor.", "actor_target.")
     actor = {k: v for k, v in policy_weights.items() if k.startswith(parts)}
     if not actor:
-        raise KeyError("it holds no actor weights (keys starting with 'actor.')")
+        raise ValueError("it holds no actor weights (keys starting with 'actor.')")
     missing, unexpected = model.policy.load_state_dict(actor, strict=False)
     missing_actor = [k for k in missing if k.startswith(parts)]
     if missing_actor or unexpected:
-        raise KeyError(f"its actor does not match this config's: missing {missing_actor[:3]}, unexpected "
+        raise ValueError(f"its actor does not match this config's: missing {missing_actor[:3]}, unexpected "
                        f"{unexpected[:3]}")
 
 

@@ -35,7 +35,8 @@ def concat_samples(first: EpisodicReplayBufferSamples,
         return th.cat([tensor, tensor.new_zeros(tensor.shape[0], missing, *tensor.shape[2:])], dim=1)
 
     pairs = zip(first, second, strict=True)
-    return EpisodicReplayBufferSamples(*(th.cat([padded(a), padded(b)], dim=0) for a, b in pairs))
+    return EpisodicReplayBufferSamples(*(None if a is None or b is None else th.cat([padded(a), padded(b)], dim=0)
+                                         for a, b in pairs))
 
 
 class EpisodicReplayBuffer(ReplayBuffer):
@@ -83,6 +84,10 @@ class EpisodicReplayBuffer(ReplayBuffer):
         ``add``) and the one after the step (``info["privileged_state"]`` of the step's info). 0: none
     :param mirror_state: With mirroring and a privileged state, one sign per state component under the same
         reflection (e.g. ``sb3_plume.envs.task.PRIVILEGED_STATE_MIRROR`` for the plume env)
+    :param return_discount: A discount gamma in [0, 1]: when an episode closes, store each of its steps'
+        Monte-Carlo return sum_k gamma^k r_{t+k} up to the episode's end (sampled as ``returns``, known only for
+        episodes that ended in a terminal state, ``return_known``), for critic targets that mix in whole-episode
+        returns. ``None`` (default): none stored
     """
 
     ep_start: np.ndarray
@@ -103,7 +108,11 @@ class EpisodicReplayBuffer(ReplayBuffer):
         mirror_action: list[float] | None = None,
         privileged_state_dim: int = 0,
         mirror_state: list[float] | None = None,
+        return_discount: float | None = None,
     ):
+        if return_discount is not None and not (isinstance(return_discount, (int, float))
+                                                and 0.0 <= return_discount <= 1.0):
+            raise ValueError(f"return_discount={return_discount!r} must be None or a discount in [0, 1]")
         if sequence_length is not None and (int(sequence_length) != sequence_length or sequence_length < 1):
             raise ValueError(f"sequence_length={sequence_length!r} must be None (whole episodes) or an integer >= 1")
         if int(burn_in) != burn_in or burn_in < 0:
@@ -140,6 +149,10 @@ class EpisodicReplayBuffer(ReplayBuffer):
         self.states = np.zeros(shape, dtype=np.float32)
         self.next_states = np.zeros(shape, dtype=np.float32)
         self._current_states: np.ndarray | None = None
+        self.return_discount = None if return_discount is None else float(return_discount)
+        if self.return_discount is not None:
+            self.returns = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
+            self.return_known = np.zeros((self.buffer_size, self.n_envs), dtype=np.float32)
         self.ep_start = np.zeros((self.buffer_size, self.n_envs), dtype=np.int64)
         self.ep_length = np.zeros((self.buffer_size, self.n_envs), dtype=np.int64)
         self._current_ep_start = np.zeros(self.n_envs, dtype=np.int64)
@@ -232,12 +245,30 @@ class EpisodicReplayBuffer(ReplayBuffer):
     def _close_episode(self, env_idx: int) -> None:
         """Record the length of env ``env_idx``'s episode, whose last step is the row before ``pos``."""
         start, length = self._current_ep_start[env_idx], self._running_steps[env_idx]
-        self.ep_length[np.arange(start, start + length) % self.buffer_size, env_idx] = length
+        rows = np.arange(start, start + length) % self.buffer_size
+        self.ep_length[rows, env_idx] = length
+        if getattr(self, "return_discount", None) is not None and length > 0:
+            self._store_returns(rows, env_idx)
         if length > 0:
             self._episode_index()[(int(start), env_idx)] = int(length)
             self._complete_arrays = None
         self._current_ep_start[env_idx] = self.pos
         self._running_steps[env_idx] = 0
+
+    def _store_returns(self, rows: np.ndarray, env_idx: int) -> None:
+        """Each step's discounted return to the episode's end, summed backwards over the episode's ``rows``."""
+        rewards = self.rewards[rows, env_idx].astype(np.float64)
+        returns = np.empty_like(rewards)
+        following = 0.0
+        for t in range(len(rows) - 1, -1, -1):
+            following = rewards[t] + self.return_discount * following
+            returns[t] = following
+        last = rows[-1]
+        # A truncation (time limit with handle_timeout_termination, or truncate_last_trajectory) leaves the return
+        # after the cut unknown; only an episode that reached a terminal state has its whole return.
+        terminal = bool(self.dones[last, env_idx]) and not bool(self.timeouts[last, env_idx])
+        self.returns[rows, env_idx] = returns
+        self.return_known[rows, env_idx] = float(terminal)
 
     def truncate_last_trajectory(self) -> None:
         """
@@ -370,6 +401,12 @@ class EpisodicReplayBuffer(ReplayBuffer):
             actions = reflected(actions, self.mirror_action)
             if getattr(self, "mirror_state", None) is not None:
                 states, next_states = reflected(states, self.mirror_state), reflected(next_states, self.mirror_state)
+        returns = None
+        if getattr(self, "return_discount", None) is not None:
+            if env is not None and getattr(env, "norm_reward", False):
+                raise ValueError("return_discount needs unnormalised rewards: the stored returns are sums of the "
+                                 "raw rewards, the VecNormalize env normalises them (norm_reward=True)")
+            returns = (padded(self.returns[rows, cols]), padded(self.return_known[rows, cols]))
         data = (
             padded(self._normalize_obs(observations, env)),
             padded(actions),
@@ -379,5 +416,6 @@ class EpisodicReplayBuffer(ReplayBuffer):
             mask.astype(np.float32),
             padded(states),
             padded(next_states),
+            *(returns or ()),
         )
         return EpisodicReplayBufferSamples(*tuple(map(self.to_torch, data)))

@@ -168,6 +168,11 @@ class RecurrentTD3(TD3):
         m = min(n, steps left in the replayed sequence), cut at the episode's end (no bootstrap after a terminal
         step) and at the end of the training window (where the window's last next-memory is the bootstrap). 1:
         one-step TD (the paper)
+    :param monte_carlo_weight: beta in [0, 1]: critic targets (1 - beta) y_t + beta s G_t, where y_t is the TD target
+        above and G_t the Monte-Carlo return of the replayed episode from step t to its end (mixed Monte Carlo,
+        Ostrovski et al. 2017), on the steps of episodes that ended in a terminal state (others keep y_t). Credit
+        for the episode's outcome then reaches every step at once rather than one bootstrap per update, at the
+        price of the behaviour policy's exploration in G_t. Needs unnormalised rewards. 0: TD targets only
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation
@@ -219,6 +224,7 @@ class RecurrentTD3(TD3):
         anchor_decay_steps: int = 0,
         anchor_to: str = "policy",
         n_step: int = 1,
+        monte_carlo_weight: float = 0.0,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
         policy_kwargs: dict[str, Any] | None = None,
@@ -312,6 +318,10 @@ class RecurrentTD3(TD3):
         if isinstance(n_step, bool) or not isinstance(n_step, numbers.Integral) or not 1 <= n_step <= 1000:
             raise ValueError(f"n_step={n_step!r} must be an integer in [1, 1000]")
         self.n_step = int(n_step)
+        if isinstance(monte_carlo_weight, bool) or not (isinstance(monte_carlo_weight, numbers.Real)
+                                                        and 0.0 <= monte_carlo_weight <= 1.0):
+            raise ValueError(f"monte_carlo_weight={monte_carlo_weight!r} must be a number in [0, 1]")
+        self.monte_carlo_weight = float(monte_carlo_weight)
         # Privileged state of each training env's current observation (asymmetric critic), (n_envs, K).
         self._last_states: np.ndarray | None = None
         # Expert episodes (add_demonstrations); training data like the replay buffer, so not saved with the model.
@@ -340,6 +350,8 @@ class RecurrentTD3(TD3):
                                          **self.replay_buffer_kwargs}
         if self.privileged_state_dim:
             self.replay_buffer_kwargs = {**self.replay_buffer_kwargs, "privileged_state_dim": self.privileged_state_dim}
+        if self.monte_carlo_weight > 0:
+            self.replay_buffer_kwargs = {**self.replay_buffer_kwargs, "return_discount": self.gamma}
         if self.autocast_dtype == "float16" and th.device(self.device).type != "cuda":
             raise ValueError(f"autocast_dtype='float16' needs a CUDA device (device={self.device}); "
                              "use 'bfloat16' on CPU")
@@ -494,7 +506,8 @@ class RecurrentTD3(TD3):
     @staticmethod
     def _time_major(data: EpisodicReplayBufferSamples) -> EpisodicReplayBufferSamples:
         """(N, L, ·) → (L, N, ·), the layout of the networks' RNNs (one cheap copy of the small inputs)."""
-        return EpisodicReplayBufferSamples(*(tensor.transpose(0, 1).contiguous() for tensor in data))
+        return EpisodicReplayBufferSamples(*(None if tensor is None else tensor.transpose(0, 1).contiguous()
+                                             for tensor in data))
 
     def _rnn_precision(self) -> contextlib.AbstractContextManager:
         """Autocast for the recurrent passes (``autocast_dtype``), or nothing; their outputs come back fp32, or stay
@@ -521,7 +534,18 @@ class RecurrentTD3(TD3):
 
     def _critic_targets(self, data: EpisodicReplayBufferSamples) -> th.Tensor:
         """y_t = s r_t + γ (1 − d_t) min_j Q'_j(o_{t+1}, h_{t+1}, ã), ã = μ'(o_{t+1}, h_{t+1}) + clipped noise
-        (``n_step`` > 1: see :meth:`_n_step_targets`)."""
+        (``n_step`` > 1: see :meth:`_n_step_targets`), mixed with the Monte-Carlo return (``monte_carlo_weight``)."""
+        targets = self._td_targets(data)
+        weight = getattr(self, "monte_carlo_weight", 0.0)
+        if weight == 0:
+            return targets
+        if data.returns is None or data.return_known is None:
+            raise ValueError("monte_carlo_weight > 0 needs a replay buffer that stores returns (return_discount)")
+        mixed = (1 - weight) * targets + weight * self.reward_scale * data.returns
+        return th.where(data.return_known > 0, mixed, targets)
+
+    def _td_targets(self, data: EpisodicReplayBufferSamples) -> th.Tensor:
+        """The bootstrapped targets: one-step TD, or ``n_step``'s."""
         fp32 = self._fp32_memory
         with th.no_grad():
             # One pass per target memory: index t + 1 of the sequence is h_{t+1} (it includes step t).

@@ -19,6 +19,9 @@ class EpisodicReplayBufferSamples(NamedTuple):
     ``dones`` already excludes time-limit truncations, so ``1 - dones`` is the bootstrap factor.
     ``states`` and ``next_states`` hold the privileged state s_t and s_{t+1} for an asymmetric critic, (N, L, K);
     K = 0 (empty) without one.
+    ``returns`` holds each step's Monte-Carlo return, the discounted sum of the rewards from that step to the
+    episode's end, and ``return_known`` 1 where that episode ended in a terminal state (0 after a truncation, whose
+    return is unknown); both (N, L), or None when the buffer does not compute returns (``return_discount``).
     """
 
     observations: th.Tensor
@@ -29,6 +32,8 @@ class EpisodicReplayBufferSamples(NamedTuple):
     mask: th.Tensor
     states: th.Tensor
     next_states: th.Tensor
+    returns: th.Tensor | None = None
+    return_known: th.Tensor | None = None
 
 
 class Demonstration(NamedTuple):

@@ -1,0 +1,34 @@
+"""scripts/compare_validations.py: paired differences of two validations, over all trials or the first N per cell."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def write(path: Path, model: str, cells: dict[str, list[int]]) -> Path:
+    path.write_text(json.dumps({"models": [{"model": model, "cells": {k: {"outcomes": v} for k, v in cells.items()}}]}))
+    return path
+
+
+def run(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(ROOT / "scripts" / "compare_validations.py"), *map(str, args)],
+                          capture_output=True, text=True, timeout=120, cwd=ROOT)
+
+
+def test_first_n_pairs_a_shorter_run_with_the_start_of_a_longer_one(tmp_path):
+    short = write(tmp_path / "a.json", "A", {"c1": [1, 1], "c2": [1, 0]})
+    long = write(tmp_path / "b.json", "B", {"c1": [0, 1, 1, 1], "c2": [0, 0, 1, 1]})
+    refused = run(short, "A", long, "B")
+    assert refused.returncode != 0 and "different protocols" in refused.stderr
+    proc = run(short, "A", long, "B", "--first", "2")
+    assert proc.returncode == 0, proc.stderr
+    # A: 3 of the 4 paired trials; B's first two trials of each cell: 1.
+    assert "3 - 1 = +2 successes over 4 paired trials" in proc.stdout
+    too_many = run(short, "A", long, "B", "--first", "3")
+    assert too_many.returncode != 0 and "cells ['c1', 'c2'] hold fewer trials" in too_many.stderr
+    assert "must be a whole number" in run(short, "A", long, "B", "--first", "0").stderr

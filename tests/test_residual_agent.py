@@ -12,6 +12,7 @@ import sb3_plume  # noqa: F401  (registers the env)
 from sb3_plume.envs import PlumeTrackingVecEnv
 from sb3_plume.experiments.evaluation import EvaluationConfig, make_env, run_trial
 from sb3_plume.experiments.policies import ModelPolicy, NavigatorPolicy, build_navigator
+from sb3_plume.experiments.training import split_hyperparams
 from sb3_plume.recurrent_td3 import RecurrentTD3
 
 th.set_num_threads(1)
@@ -79,6 +80,17 @@ def test_the_batched_env_adds_each_robots_navigator_as_the_single_env_does():
 def test_a_bad_base_navigator_is_a_clear_error():
     with pytest.raises(ValueError, match="unknown navigator 'nope'"):
         gym.make("sb3_plume/PlumeTracking-v0", residual_to={"method": "nope"})
+
+
+def test_mirroring_a_residual_agent_must_reflect_its_navigators_action():
+    config = {"policy": "MlpLstmPolicy", "env_kwargs": {**ENV_KWARGS, "residual_to": BASE},
+              "replay_buffer_kwargs": {"mirror_observation": [1, -1, 1, -1, 1, 1, -1, 1], "mirror_action": [-1]}}
+    with pytest.raises(ValueError, match=r"mirror_observation=\[1, -1, 1, -1, 1, 1, -1, 1\] with residual_to: its "
+                                         r"last 1 sign\(s\) are the navigator's action's and must equal mirror_action"):
+        split_hyperparams(config)
+    config["replay_buffer_kwargs"]["mirror_observation"][-1] = -1
+    kwargs, env_kwargs, _ = split_hyperparams(config)
+    assert kwargs["replay_buffer_kwargs"]["mirror_observation"][-1] == -1 and env_kwargs["residual_to"] == BASE
 
 
 def test_a_zero_initial_actor_acts_as_its_base_navigator_and_evaluation_rebuilds_the_residual(tmp_path):

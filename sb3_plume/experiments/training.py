@@ -133,7 +133,23 @@ def split_hyperparams(hyperparams: dict[str, Any], n_actions: int = 1) -> tuple[
             kwargs["action_noise"] = OrnsteinUhlenbeckActionNoise(np.zeros(n_actions), sigma)
         else:
             raise ValueError(f"unknown noise_type {noise_type!r}; accepted: normal, ornstein-uhlenbeck")
+    check_residual_mirror(kwargs, env_kwargs)
     return kwargs, env_kwargs, n_envs
+
+
+def check_residual_mirror(kwargs: dict[str, Any], env_kwargs: dict[str, Any]) -> None:
+    """Mirror augmentation of a residual agent must reflect the navigator's action that ends its observation.
+
+    The buffer checks the number of signs only; the last observation component is then the navigator's action, which
+    the reflection turns as it turns the agent's own action, so its sign must be the action's.
+    """
+    buffer_kwargs = kwargs.get("replay_buffer_kwargs") or {}
+    observation, action = buffer_kwargs.get("mirror_observation"), buffer_kwargs.get("mirror_action")
+    if not env_kwargs.get("residual_to") or observation is None or action is None:
+        return
+    if list(observation[-len(action):]) != list(action):
+        raise ValueError(f"mirror_observation={list(observation)!r} with residual_to: its last {len(action)} sign(s) "
+                         f"are the navigator's action's and must equal mirror_action={list(action)!r}")
 
 
 def build_model(algo: str, kwargs: dict[str, Any], env: VecEnv, seed: int, device: str = "cpu",

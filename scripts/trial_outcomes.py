@@ -54,12 +54,16 @@ def summarise(result: dict, x_range, y_range) -> dict:
     }
 
 
-def versus(a: dict, b: dict) -> dict[tuple[str, str], int]:
-    """Trials counted by (outcome in ``a``, outcome in ``b``); the two results must hold the same trial seeds."""
+def versus(a: dict, b: dict) -> dict[tuple[str, str], tuple[int, int]]:
+    """(outcome in ``a``, outcome in ``b``) -> (trials, of them the trials in which ``a`` never detected odour); the
+    two results must hold the same trial seeds."""
     seeds_a, seeds_b = [t["seed"] for t in a["trials"]], [t["seed"] for t in b["trials"]]
     if seeds_a != seeds_b:
         raise ValueError("the two files hold different trials: run both with the same --episodes and --seed")
-    return dict(Counter((ta["outcome"], tb["outcome"]) for ta, tb in zip(a["trials"], b["trials"], strict=True)))
+    pairs = list(zip(a["trials"], b["trials"], strict=True))
+    counts = Counter((ta["outcome"], tb["outcome"]) for ta, tb in pairs)
+    undetected = Counter((ta["outcome"], tb["outcome"]) for ta, tb in pairs if ta["first_detection_time"] is None)
+    return {key: (n, undetected[key]) for key, n in counts.items()}
 
 
 def main() -> int:
@@ -76,9 +80,9 @@ def main() -> int:
             pairs = versus(json.loads(args.files[0].read_text()), json.loads(args.versus.read_text()))
         except (OSError, ValueError, KeyError) as exc:
             parser.error(str(exc))
-        print(f"outcome in {args.files[0]} | outcome in {args.versus} | trials")
-        for (a, b), n in sorted(pairs.items(), key=lambda item: -item[1]):
-            print(f"{a} | {b} | {n}")
+        print(f"outcome in {args.files[0]} | outcome in {args.versus} | trials | of them never detected in the first")
+        for (a, b), (n, undetected) in sorted(pairs.items(), key=lambda item: -item[1][0]):
+            print(f"{a} | {b} | {n} | {undetected}")
     for path in args.files:
         try:
             summary = summarise(json.loads(path.read_text()), args.x_range, args.y_range)

@@ -136,18 +136,19 @@ def test_imitation_error_splits_the_students_error_by_the_teachers_state():
 
 
 def test_trial_outcomes_versus_cross_tabulates_the_same_trials(tmp_path):
-    def trial(seed, outcome):
-        return {"seed": seed, "success": outcome == "found", "outcome": outcome, "first_detection_time": None,
+    def trial(seed, outcome, detected_at=None):
+        return {"seed": seed, "success": outcome == "found", "outcome": outcome, "first_detection_time": detected_at,
                 "search_time": None, "source": [10.0, 0.0], "trajectory": [[50.0, 0.0]]}
 
     a, b, other = tmp_path / "a.json", tmp_path / "b.json", tmp_path / "other.json"
     a.write_text(json.dumps({"successes": 1, "episodes": 3, "trials": [
-        trial(1, "found"), trial(2, "left_area"), trial(3, "left_area")]}))
+        trial(1, "found"), trial(2, "left_area", 30.0), trial(3, "left_area")]}))
     b.write_text(json.dumps({"successes": 3, "episodes": 3, "trials": [
         trial(1, "found"), trial(2, "found"), trial(3, "found")]}))
     other.write_text(json.dumps({"successes": 0, "episodes": 1, "trials": [trial(9, "timeout")]}))
     proc = run_script("trial_outcomes.py", str(a), "--versus", str(b))
     assert proc.returncode == 0, proc.stderr
-    assert "left_area | found | 2" in proc.stdout and "found | found | 1" in proc.stdout
+    # Trials, then those in which the first agent never detected odour (trial 2 did, at 30 s).
+    assert "left_area | found | 2 | 1" in proc.stdout and "found | found | 1 | 1" in proc.stdout
     proc = run_script("trial_outcomes.py", str(a), "--versus", str(other))
     assert proc.returncode != 0 and "Traceback" not in proc.stderr and "different trials" in proc.stderr

@@ -1,15 +1,17 @@
 """Paired difference in successes between two entries of ``sb3_plume validate`` JSONs run on the same trials.
 
-    python scripts/compare_validations.py A.json MODEL_A B.json MODEL_B [--first N]
+    python scripts/compare_validations.py A.json MODEL_A B.json MODEL_B [--first N] [--by-zeta]
 
 Both runs must share the protocol (cells, trials, trial seed); each entry's per-trial outcomes are paired trial by
 trial, and the difference (A - B) is printed with its 95 % paired bootstrap interval (sb3_plume.experiments.aggregate).
 ``--first N`` pairs the first N trials of every cell only: a run with N trials per cell shares its trials with a longer
 run from the same trial seed (trial i of a cell has seed ``seed + i`` whatever the count), so the two can be compared.
+``--by-zeta`` also prints the difference over the cells of each turbulence (the cells named "zeta = Z", with any wind).
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 from pathlib import Path
@@ -17,7 +19,8 @@ from pathlib import Path
 from sb3_plume.experiments.aggregate import paired_difference
 
 
-def outcomes(path: str, model: str, first: int | None = None) -> tuple[list[int], list[str]]:
+def cell_outcomes(path: str, model: str, first: int | None = None) -> dict[str, list[int]]:
+    """Per-trial outcomes of ``model``'s entry, cell by cell (the first ``first`` of each cell)."""
     data = json.loads(Path(path).read_text())
     entry = next((e for e in data["models"] if e["model"] == model), None)
     if entry is None:
@@ -27,25 +30,46 @@ def outcomes(path: str, model: str, first: int | None = None) -> tuple[list[int]
         short = [name for name, cell in cells.items() if len(cell["outcomes"]) < first]
         if short:
             raise SystemExit(f"{path}: --first {first}: cells {short} hold fewer trials")
-    return [o for cell in cells.values() for o in cell["outcomes"][:first]], list(cells)
+    return {name: cell["outcomes"][:first] for name, cell in cells.items()}
 
 
-def main() -> int:
-    args = sys.argv[1:]
-    first = None
-    if len(args) == 6 and args[4] == "--first":
-        if not args[5].isdigit() or int(args[5]) < 1:
-            raise SystemExit(f"--first {args[5]!r}: must be a whole number of trials >= 1")
-        first, args = int(args[5]), args[:4]
-    if len(args) != 4:
-        raise SystemExit(__doc__)
-    a, cells_a = outcomes(args[0], args[1], first)
-    b, cells_b = outcomes(args[2], args[3], first)
-    if cells_a != cells_b or len(a) != len(b):
-        raise SystemExit(f"different protocols: cells {cells_a} ({len(a)} trials) and {cells_b} ({len(b)})")
+def zeta_of(cell: str) -> str:
+    """'zeta = 5, wind +20 deg' -> 'zeta = 5'."""
+    return cell.split(",")[0].strip()
+
+
+def difference_line(label: str, a: list[int], b: list[int]) -> str:
     diff, low, high = paired_difference(a, b)
-    print(f"{args[1]} - {args[3]}: {sum(a)} - {sum(b)} = {diff:+.0f} successes over {len(a)} paired trials "
-          f"(95 % paired bootstrap interval {low:+.1f} to {high:+.1f})")
+    return (f"{label}: {sum(a)} - {sum(b)} = {diff:+.0f} successes over {len(a)} paired trials "
+            f"(95 % paired bootstrap interval {low:+.1f} to {high:+.1f})")
+
+
+def whole_number(text: str) -> int:
+    if not text.isdigit() or int(text) < 1:
+        raise argparse.ArgumentTypeError(f"--first {text!r}: must be a whole number of trials >= 1")
+    return int(text)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("a_json")
+    parser.add_argument("model_a")
+    parser.add_argument("b_json")
+    parser.add_argument("model_b")
+    parser.add_argument("--first", type=whole_number, help="pair the first N trials of every cell only")
+    parser.add_argument("--by-zeta", action="store_true", help="also the difference per turbulence")
+    args = parser.parse_args(argv)
+    a = cell_outcomes(args.a_json, args.model_a, args.first)
+    b = cell_outcomes(args.b_json, args.model_b, args.first)
+    if list(a) != list(b) or [len(v) for v in a.values()] != [len(v) for v in b.values()]:
+        raise SystemExit(f"different protocols: cells {list(a)} ({sum(map(len, a.values()))} trials) and {list(b)} "
+                         f"({sum(map(len, b.values()))})")
+    print(difference_line(f"{args.model_a} - {args.model_b}", [o for v in a.values() for o in v],
+                          [o for v in b.values() for o in v]))
+    if args.by_zeta:
+        for zeta in dict.fromkeys(zeta_of(cell) for cell in a):
+            cells = [cell for cell in a if zeta_of(cell) == zeta]
+            print(difference_line(f"  {zeta}", [o for c in cells for o in a[c]], [o for c in cells for o in b[c]]))
     return 0
 
 

@@ -21,8 +21,8 @@ def run(*args: str) -> subprocess.CompletedProcess:
 
 
 def test_first_n_pairs_a_shorter_run_with_the_start_of_a_longer_one(tmp_path):
-    short = write(tmp_path / "a.json", "A", {"c1": [1, 1], "c2": [1, 0]})
-    long = write(tmp_path / "b.json", "B", {"c1": [0, 1, 1, 1], "c2": [0, 0, 1, 1]})
+    short = write(tmp_path / "a.json", "A", {"zeta = 2": [1, 1], "zeta = 2, wind +20 deg": [1, 0]})
+    long = write(tmp_path / "b.json", "B", {"zeta = 2": [0, 1, 1, 1], "zeta = 2, wind +20 deg": [0, 0, 1, 1]})
     refused = run(short, "A", long, "B")
     assert refused.returncode != 0 and "different protocols" in refused.stderr
     proc = run(short, "A", long, "B", "--first", "2")
@@ -30,5 +30,15 @@ def test_first_n_pairs_a_shorter_run_with_the_start_of_a_longer_one(tmp_path):
     # A: 3 of the 4 paired trials; B's first two trials of each cell: 1.
     assert "3 - 1 = +2 successes over 4 paired trials" in proc.stdout
     too_many = run(short, "A", long, "B", "--first", "3")
-    assert too_many.returncode != 0 and "cells ['c1', 'c2'] hold fewer trials" in too_many.stderr
+    assert too_many.returncode != 0 and "hold fewer trials" in too_many.stderr
     assert "must be a whole number" in run(short, "A", long, "B", "--first", "0").stderr
+
+
+def test_by_zeta_splits_the_difference_by_turbulence_over_its_wind_cells(tmp_path):
+    a = write(tmp_path / "a.json", "A", {"zeta = 2": [1, 1], "zeta = 6": [0, 0], "zeta = 6, wind +20 deg": [1, 0]})
+    b = write(tmp_path / "b.json", "B", {"zeta = 2": [0, 1], "zeta = 6": [1, 1], "zeta = 6, wind +20 deg": [1, 1]})
+    proc = run(a, "A", b, "B", "--by-zeta")
+    assert proc.returncode == 0, proc.stderr
+    assert "A - B: 3 - 5 = -2 successes over 6 paired trials" in proc.stdout
+    assert "zeta = 2: 2 - 1 = +1 successes over 2 paired trials" in proc.stdout
+    assert "zeta = 6: 1 - 4 = -3 successes over 4 paired trials" in proc.stdout  # both wind cells of zeta 6

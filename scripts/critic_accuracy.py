@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -61,10 +62,10 @@ def main(argv: list[str] | None = None) -> int:
     env = make_training_env(2.0, args.seed, env_kwargs, n_envs)  # zeta_range in the keywords draws zeta per episode
     model = RecurrentTD3.load(args.model, env=env, device="cpu")
     model.action_noise = kwargs.get("action_noise")
+    # The model's own replay settings (windows, burn-in, privileged state), plus the returns to compare with.
     model.replay_buffer = EpisodicReplayBuffer(
         400 * n_envs * (args.episodes // n_envs + 2), model.observation_space, model.action_space, device="cpu",
-        n_envs=n_envs, sequence_length=kwargs.get("sequence_length"), burn_in=kwargs.get("burn_in", 0),
-        privileged_state_dim=model.privileged_state_dim, return_discount=model.gamma)
+        n_envs=n_envs, **{**model.replay_buffer_kwargs, "return_discount": model.gamma})
     collect(model, args.episodes)
     q, g = critic_values(model, args.batches, kwargs.get("batch_size", 64))
     result = {
@@ -74,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
         "rmse": float(np.sqrt(((q - g) ** 2).mean())), "return_std": float(g.std()),
         "correlation": float(np.corrcoef(q, g)[0, 1]),
     }
-    command = "python scripts/critic_accuracy.py " + " ".join(argv if argv is not None else __import__("sys").argv[1:])
+    command = "python scripts/critic_accuracy.py " + " ".join(argv if argv is not None else sys.argv[1:])
     lines = [f"# Critic accuracy: `{args.model}`", "", f"Command: `{command}`", "",
              f"{result['episodes']} episodes of the policy with its exploration noise, episode seed {args.seed}; "
              f"{result['steps_compared']} replayed loss steps of terminal episodes. Q: the first critic; G: the "

@@ -247,9 +247,9 @@ class EpisodicReplayBuffer(ReplayBuffer):
         start, length = self._current_ep_start[env_idx], self._running_steps[env_idx]
         rows = np.arange(start, start + length) % self.buffer_size
         self.ep_length[rows, env_idx] = length
-        if getattr(self, "return_discount", None) is not None and length > 0:
-            self._store_returns(rows, env_idx)
         if length > 0:
+            if getattr(self, "return_discount", None) is not None:
+                self._store_returns(rows, env_idx)
             self._episode_index()[(int(start), env_idx)] = int(length)
             self._complete_arrays = None
         self._current_ep_start[env_idx] = self.pos

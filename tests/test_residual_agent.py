@@ -142,3 +142,64 @@ def test_a_residual_trained_without_the_presearch_is_its_navigator_from_the_star
     assert record.presearch_seconds == 0.0 and len(record.trajectory) > 10
     assert record.trajectory == reference.trajectory
     assert (record.outcome, record.search_time) == (reference.outcome, reference.search_time)
+
+
+def test_after_detection_the_correction_counts_and_before_it_the_navigator_searches_alone():
+    kwargs = dict(ENV_KWARGS, zigzag_presearch=False)
+    gated = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_after_detection=True, **kwargs)
+    plain = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **kwargs)
+    obs, info = gated.reset(seed=3)  # a trial that finds the plume after 32 steps
+    plain_obs, _ = plain.reset(seed=3)
+    assert not np.isfinite(info["time_since_detection"])  # the robot starts outside the plume
+    correction = np.full(1, 0.7, dtype=np.float32)
+    searching, tracking = 0, 0
+    for _ in range(600):
+        detected = np.isfinite(info["time_since_detection"])
+        # Before the first detection the gated agent's correction is ignored: it moves as the plain residual
+        # that outputs 0; after it, as the plain residual given the same correction.
+        obs, reward, terminated, truncated, info = gated.step(correction)
+        plain_obs, plain_reward, *_ = plain.step(correction if detected else np.zeros(1, dtype=np.float32))
+        np.testing.assert_allclose(obs, plain_obs, atol=1e-6)
+        assert reward == plain_reward
+        searching, tracking = searching + (not detected), tracking + detected
+        if terminated or truncated:
+            break
+    assert searching > 3 and tracking > 3  # both phases were exercised
+
+
+def test_the_batched_env_gates_the_correction_as_the_single_env_does():
+    kwargs = dict(ENV_KWARGS, zigzag_presearch=False, residual_after_detection=True)
+    venv = PlumeTrackingVecEnv(2, residual_to=BASE, **kwargs)
+    venv.seed(7)
+    batch = venv.reset()
+    env = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **kwargs)
+    obs, _ = env.reset(seed=8)
+    np.testing.assert_allclose(batch[1], obs, atol=1e-6)
+    actions = np.full((2, 1), -0.6, dtype=np.float32)
+    for _ in range(400):
+        batch, _, dones, infos = venv.step(actions)
+        obs, _, terminated, truncated, _ = env.step(actions[1])
+        if dones[1]:
+            np.testing.assert_allclose(infos[1]["terminal_observation"], obs, atol=1e-6)
+            break
+        np.testing.assert_allclose(batch[1], obs, atol=1e-6)
+
+
+def test_a_gate_without_a_navigator_is_a_clear_error():
+    with pytest.raises(ValueError, match=r"residual_after_detection=True needs residual_to"):
+        gym.make("sb3_plume/PlumeTracking-v0", residual_after_detection=True)
+
+
+def test_a_gated_residual_records_its_gate_and_evaluation_rebuilds_it(tmp_path):
+    kwargs = dict(ENV_KWARGS, zigzag_presearch=False, residual_after_detection=True)
+    env = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **kwargs)
+    model = RecurrentTD3("MlpLstmPolicy", env, seed=0, policy_kwargs=dict(net_arch=[8], features_dim=8,
+                                                                          rnn_hidden_size=8))
+    model.observation_env_kwargs = {"observe_position": True, "residual_to": BASE, "zigzag_presearch": False,
+                                    "residual_after_detection": True}
+    model.save(tmp_path / "gated.zip")
+    policy = ModelPolicy(RecurrentTD3.load(tmp_path / "gated.zip", device="cpu"))
+    assert policy.env_kwargs["residual_after_detection"] is True
+    config = EvaluationConfig(zeta=2.0, episodes=1, seed=1, source=None, env_kwargs={"random_source": True})
+    trial_env = make_env(config, policy)
+    assert trial_env.unwrapped.residual_after_detection

@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from sb3_plume.envs.task import PlumeTask, TaskConfig
-from sb3_plume.envs.teacher_labels import TeacherLabels
+from sb3_plume.envs.teacher_labels import TeacherLabels, residual_gate
 from sb3_plume.simulator import PlumeConfig
 
 
@@ -104,6 +104,9 @@ class PlumeTrackingEnv(gym.Env):
       navigator (residual policy learning, Silver et al. 2018): the navigator rides along, the env executes
       clip(navigator's action + action, -1, 1), and the observation ends with the navigator's action (one more
       component, in [-1, 1]), so an agent that outputs 0 is the navigator after the zigzag pre-search
+    - ``residual_after_detection``: with ``residual_to``, the agent's correction counts only once odour has been
+      detected in the episode; before that the navigator searches for the plume alone (the agent's action is
+      ignored), so RL changes the tracking and not the search that must find narrow and wide plumes alike
 
     ## Info
 
@@ -148,6 +151,7 @@ class PlumeTrackingEnv(gym.Env):
         render_mode: str | None = None,
         teacher: dict[str, Any] | None = None,
         residual_to: dict[str, Any] | None = None,
+        residual_after_detection: bool = False,
         **task_kwargs: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -167,7 +171,11 @@ class PlumeTrackingEnv(gym.Env):
         self.teacher = None if teacher is None else TeacherLabels(1, teacher, plume.x_range, plume.y_range)
         self.residual_base = None if residual_to is None else TeacherLabels(1, residual_to, plume.x_range,
                                                                              plume.y_range)
+        if residual_after_detection and residual_to is None:
+            raise ValueError("residual_after_detection=True needs residual_to (the navigator the agent corrects)")
+        self.residual_after_detection = bool(residual_after_detection)
         self._base_action = np.zeros(1, dtype=np.float32)  # the navigator's action in the current state
+        self._residual_gate = np.ones(1, dtype=np.float32)  # 1 where the agent's correction counts, else 0
         self.render_mode = render_mode
         v, w = task.speed, task.wind_obs_max
         low, high = [-v, -v, -w, -w, 0.0], [v, v, w, w, 1.0]
@@ -205,6 +213,7 @@ class PlumeTrackingEnv(gym.Env):
         info = self._info(found=False)
         if self.residual_base is not None:
             self._base_action = self.residual_base.begin(0, info)
+            self._residual_gate[0] = residual_gate(info, self.residual_after_detection)
         return self._obs(), info if self.teacher is None else self.teacher.start(0, info)
 
     def step(self, action):
@@ -212,7 +221,7 @@ class PlumeTrackingEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         action = np.asarray(action, dtype=np.float32)
         if self.residual_base is not None:
-            action = np.clip(action.reshape(1) + self._base_action, -1.0, 1.0)
+            action = np.clip(self._residual_gate * action.reshape(1) + self._base_action, -1.0, 1.0)
         reward, terminated, truncated, found = self.task.step(action, self._ids)
         if terminated[0] or truncated[0]:
             self._episode_started = False
@@ -221,6 +230,7 @@ class PlumeTrackingEnv(gym.Env):
         info = self._info(bool(found[0]))
         if self.residual_base is not None:
             self._base_action = self.residual_base.action(0, info)
+            self._residual_gate[0] = residual_gate(info, self.residual_after_detection)
         if self.teacher is not None:
             info = self.teacher.label(0, info)
         return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), info

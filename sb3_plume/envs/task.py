@@ -42,9 +42,10 @@ DELTA_ENCODINGS = ("linear", "log")
 #: Task settings that change what an observation means (not its size alone): a policy trained with them needs
 #: the same at test time, so they travel with the model (``observation_env_kwargs``).
 #: ``residual_to`` adds the base navigator's action to the observation and to what the agent's action means;
-#: ``zigzag_presearch`` False (set in training) makes the agent act from the start, searching for the plume itself.
+#: ``zigzag_presearch`` False (set in training) makes the agent act from the start, searching for the plume itself;
+#: ``residual_after_detection`` leaves that search to the base navigator alone.
 OBSERVATION_KEYWORDS = ("observe_position", "delta_max", "delta_encoding", "wind_obs_max", "residual_to",
-                        "zigzag_presearch")
+                        "zigzag_presearch", "residual_after_detection")
 
 
 def observation_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:

@@ -43,6 +43,12 @@ def check_teacher(teacher: Any) -> dict[str, Any]:
     return {"method": str(teacher["method"]), "kwargs": dict(kwargs)}
 
 
+def residual_gate(info: dict[str, Any], after_detection: bool) -> float:
+    """1.0 where a residual agent's correction counts in the state ``info`` describes, 0.0 where its base
+    navigator acts alone: before the episode's first detection when ``after_detection``."""
+    return float(not after_detection or np.isfinite(info["time_since_detection"]))
+
+
 class TeacherLabels:
     """One navigator per robot, labelling each robot's states with the navigator's env action (in [-1, 1]).
 

@@ -9,7 +9,7 @@ import numpy as np
 from gymnasium import spaces
 
 from sb3_plume.envs.task import PlumeTask, TaskConfig
-from sb3_plume.envs.teacher_labels import TeacherLabels, residual_gate
+from sb3_plume.envs.teacher_labels import TeacherLabels, residual_gates
 from sb3_plume.simulator import PlumeConfig
 
 
@@ -175,7 +175,6 @@ class PlumeTrackingEnv(gym.Env):
             raise ValueError("residual_after_detection=True needs residual_to (the navigator the agent corrects)")
         self.residual_after_detection = bool(residual_after_detection)
         self._base_action = np.zeros(1, dtype=np.float32)  # the navigator's action in the current state
-        self._residual_gate = np.ones(1, dtype=np.float32)  # 1 where the agent's correction counts, else 0
         self.render_mode = render_mode
         v, w = task.speed, task.wind_obs_max
         low, high = [-v, -v, -w, -w, 0.0], [v, v, w, w, 1.0]
@@ -213,7 +212,6 @@ class PlumeTrackingEnv(gym.Env):
         info = self._info(found=False)
         if self.residual_base is not None:
             self._base_action = self.residual_base.begin(0, info)
-            self._residual_gate[0] = residual_gate(info, self.residual_after_detection)
         return self._obs(), info if self.teacher is None else self.teacher.start(0, info)
 
     def step(self, action):
@@ -221,7 +219,8 @@ class PlumeTrackingEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         action = np.asarray(action, dtype=np.float32)
         if self.residual_base is not None:
-            action = np.clip(self._residual_gate * action.reshape(1) + self._base_action, -1.0, 1.0)
+            gate = residual_gates(self.task, self._ids, self.residual_after_detection)
+            action = np.clip(gate * action.reshape(1) + self._base_action, -1.0, 1.0)
         reward, terminated, truncated, found = self.task.step(action, self._ids)
         if terminated[0] or truncated[0]:
             self._episode_started = False
@@ -230,7 +229,6 @@ class PlumeTrackingEnv(gym.Env):
         info = self._info(bool(found[0]))
         if self.residual_base is not None:
             self._base_action = self.residual_base.action(0, info)
-            self._residual_gate[0] = residual_gate(info, self.residual_after_detection)
         if self.teacher is not None:
             info = self.teacher.label(0, info)
         return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), info

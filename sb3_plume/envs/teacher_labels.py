@@ -43,10 +43,13 @@ def check_teacher(teacher: Any) -> dict[str, Any]:
     return {"method": str(teacher["method"]), "kwargs": dict(kwargs)}
 
 
-def residual_gate(info: dict[str, Any], after_detection: bool) -> float:
-    """1.0 where a residual agent's correction counts in the state ``info`` describes, 0.0 where its base
-    navigator acts alone: before the episode's first detection when ``after_detection``."""
-    return float(not after_detection or np.isfinite(info["time_since_detection"]))
+def residual_gates(task: Any, ids: np.ndarray, after_detection: bool) -> np.ndarray:
+    """Per robot of ``ids`` (a :class:`~sb3_plume.envs.task.PlumeTask`'s), 1.0 where a residual agent's correction
+    counts in the current state and 0.0 where its base navigator acts alone: before the episode's first detection
+    when ``after_detection``."""
+    if not after_detection:
+        return np.ones(len(ids), dtype=np.float32)
+    return np.isfinite(task.time_since_detection(ids)).astype(np.float32)
 
 
 class TeacherLabels:

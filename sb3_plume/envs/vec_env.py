@@ -14,7 +14,7 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 
 from sb3_plume.envs.plume_tracking import PlumeTrackingEnv
 from sb3_plume.envs.task import PlumeTask
-from sb3_plume.envs.teacher_labels import TeacherLabels, residual_gate
+from sb3_plume.envs.teacher_labels import TeacherLabels, residual_gates
 
 
 class PlumeTrackingVecEnv(VecEnv):
@@ -50,7 +50,6 @@ class PlumeTrackingVecEnv(VecEnv):
         self.residual_base = None if residual_to is None else TeacherLabels(int(n_envs), residual_to, config.x_range,
                                                                              config.y_range)
         self._base_actions = np.zeros((int(n_envs), 1), dtype=np.float32)  # each base navigator's current action
-        self._residual_gates = np.ones((int(n_envs), 1), dtype=np.float32)  # 1 where the agent's correction counts
         self.residual_after_detection = template.residual_after_detection
         self._rngs = [np.random.default_rng() for _ in range(int(n_envs))]
         self._actions = np.zeros((int(n_envs), 1), dtype=np.float32)
@@ -78,7 +77,8 @@ class PlumeTrackingVecEnv(VecEnv):
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, 1)
         if self.residual_base is not None:
-            self._actions = np.clip(self._residual_gates * self._actions + self._base_actions, -1.0, 1.0)
+            gates = residual_gates(self.task, self._all, self.residual_after_detection)[:, None]
+            self._actions = np.clip(gates * self._actions + self._base_actions, -1.0, 1.0)
 
     def step_wait(self) -> VecEnvStepReturn:
         reward, terminated, truncated, found = self.task.step(self._actions[:, 0], self._all)
@@ -91,7 +91,6 @@ class PlumeTrackingVecEnv(VecEnv):
                 info = self.teacher.label(i, info)
             if self.residual_base is not None:
                 self._base_actions[i] = self.residual_base.action(i, info)
-                self._residual_gates[i] = residual_gate(info, self.residual_after_detection)
             info["is_success"] = bool(found[i])
             info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
             if dones[i]:
@@ -115,7 +114,6 @@ class PlumeTrackingVecEnv(VecEnv):
         info = self.task.info(i)
         if self.residual_base is not None:
             self._base_actions[i] = self.residual_base.begin(i, info)
-            self._residual_gates[i] = residual_gate(info, self.residual_after_detection)
         return info if self.teacher is None else self.teacher.start(i, info)
 
     def _episode_rng(self, i: int) -> np.random.Generator:

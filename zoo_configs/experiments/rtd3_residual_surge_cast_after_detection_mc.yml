@@ -2,7 +2,8 @@
 # experiments/rtd3_residual_surge_cast_own_search_mc.yml with its correction switched off until the episode's first
 # detection (residual_after_detection): the navigator searches for the plume alone, as the teacher does, and RL
 # changes only how the plume is tracked. Acting from the start, the residuals lost their trials at zeta = 2 mostly
-# by never detecting odour, and gained at zeta = 5 and 6 after it. Everything else as there.
+# by never detecting odour; the probe asks whether their gains at zeta = 5 and 6 come after the first detection
+# (they do not: with the gate all three seeds end behind the teacher). Everything else as there.
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

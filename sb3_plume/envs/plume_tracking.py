@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import gymnasium as gym
@@ -49,10 +50,14 @@ class PlumeTrackingEnv(gym.Env):
     | 4 | delta, time since the last detection / delta_max, 1 before any detection (see below) | 0 | 1 | - |
     | 5 | only with ``observe_position=True``: (x - x_centre) / half the area's width | -1 | 1 | - |
     | 6 | only with ``observe_position=True``: (y - y_centre) / half the area's height | -1 | 1 | - |
+    | next | only with ``observe_wind_spread=True``: spread of the recent wind direction (circular std) | 0 | pi | rad |
 
     ``observe_position=True`` (not the paper: its robot has a positioning sensor that eq. 2 leaves out) makes
     it ``Box((7,), float32)``. ``delta_encoding="log"`` (not the paper) reports delta as
     log(1 + delta / 1 s) / log(1 + delta_max / 1 s), which resolves the first seconds after a loss.
+    ``observe_wind_spread=True`` (not the paper) appends one more component after those: how far the measured
+    wind direction has wandered over the last ~40 s (``TaskConfig.observe_wind_spread``), a cue to the plume's
+    width before any detection.
 
     ## Rewards
 
@@ -128,9 +133,9 @@ class PlumeTrackingEnv(gym.Env):
 
     - v0: initial version (F02 model, coloured boundary noise with gain 0.2 zeta^1.5, threshold 100).
       Later additions are opt-in keywords whose defaults keep v0's behaviour: ``detection_reward``
-      (default 1, the paper), ``random_source`` (default False), ``distance_shaping`` (default 0) and
-      ``observe_position`` (default False), ``delta_encoding`` (default ``"linear"``), ``replay_zetas`` (default
-      none), ``skip_ended_presearch`` and ``end_diverged_episodes`` (default False). With
+      (default 1, the paper), ``random_source`` (default False), ``distance_shaping`` (default 0),
+      ``observe_position`` and ``observe_wind_spread`` (default False), ``delta_encoding`` (default ``"linear"``),
+      ``replay_zetas`` (default none), ``skip_ended_presearch`` and ``end_diverged_episodes`` (default False). With
       ``timeout_is_terminal=False`` a timeout is a plain truncation (no -100), so that bootstrapping learners are
       not charged twice.
     """
@@ -180,6 +185,8 @@ class PlumeTrackingEnv(gym.Env):
         low, high = [-v, -v, -w, -w, 0.0], [v, v, w, w, 1.0]
         if task.observe_position:
             low, high = low + [-1.0, -1.0], high + [1.0, 1.0]
+        if task.observe_wind_spread:
+            low, high = low + [0.0], high + [math.pi]
         if self.residual_base is not None:
             low, high = low + [-1.0], high + [1.0]
         self.observation_space = spaces.Box(low=np.array(low, dtype=np.float32), high=np.array(high, dtype=np.float32),

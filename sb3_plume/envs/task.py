@@ -37,6 +37,10 @@ PRIVILEGED_STATE_MIRROR = (1.0, -1.0, 1.0, -1.0, 1.0, 1.0, 1.0)
 MAX_SKIPPED_EPISODES = 1000
 #: Observation size with ``observe_position`` (eq. 2's five components and the scaled position).
 OBSERVATION_SIZE_WITH_POSITION = 7
+#: Time constant (s) of the running average behind ``observe_wind_spread``: long enough that a minute of readings
+#: tells zeta = 2 from zeta = 5 in most episodes (scripts/wind_spread_by_zeta.py: medians 0.10 and 0.42 rad at
+#: 60 s, AUC 0.94), short enough to say something in the first half-minute.
+WIND_SPREAD_SECONDS = 40.0
 #: How delta (the time since the last detection) can be reported: see ``TaskConfig.delta_encoding``.
 DELTA_ENCODINGS = ("linear", "log")
 #: Task settings that change what an observation means (not its size alone): a policy trained with them needs
@@ -44,8 +48,8 @@ DELTA_ENCODINGS = ("linear", "log")
 #: ``residual_to`` adds the base navigator's action to the observation and to what the agent's action means;
 #: ``zigzag_presearch`` False (set in training) makes the agent act from the start, searching for the plume itself;
 #: ``residual_after_detection`` leaves that search to the base navigator alone.
-OBSERVATION_KEYWORDS = ("observe_position", "delta_max", "delta_encoding", "wind_obs_max", "residual_to",
-                        "zigzag_presearch", "residual_after_detection")
+OBSERVATION_KEYWORDS = ("observe_position", "observe_wind_spread", "delta_max", "delta_encoding", "wind_obs_max",
+                        "residual_to", "zigzag_presearch", "residual_after_detection")
 
 
 def observation_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
@@ -94,6 +98,12 @@ class TaskConfig:
     :param observe_position: append the robot's position to the observation, scaled to [-1, 1] across the
         area ((x - x_centre) / half width, (y - y_centre) / half height): the paper's robot has a positioning
         sensor, but its eq. 2 leaves the position out. False (default): the paper's five components
+    :param observe_wind_spread: append how much the measured wind direction has wandered: the circular standard
+        deviation sqrt(-2 ln R) (rad, clipped to [0, pi]) of a running average of the unit wind vector with
+        time constant :data:`WIND_SPREAD_SECONDS` (R its length), from the episode's first reading. Turbulence
+        widens the plume by swinging the wind, so this says how wide a plume to search for before any odour is
+        met; a recurrent policy could learn the same sum, but not over the hundred-odd seconds before a first
+        detection from 48-step training windows. False (default): not observed
     :param random_source: draw the source uniformly in the area, ``source_margin`` m inside the walls, at
         every reset without a ``source`` option (the evaluation's random-source rule); False keeps the
         configured source (the paper)
@@ -141,6 +151,7 @@ class TaskConfig:
     distance_shaping: float = 0.0
     shaping_gamma: float = 1.0
     observe_position: bool = False
+    observe_wind_spread: bool = False
     random_source: bool = False
     source_margin: float = 5.0
     zeta_range: tuple[float, float] | None = None
@@ -243,6 +254,8 @@ class PlumeTask:
         self.detected = np.zeros(n, dtype=bool)
         self.wind = np.zeros((n, 2))
         self.measured_wind = np.zeros((n, 2))
+        # Running average of the unit measured-wind vector (observe_wind_spread); NaN until the episode's first reading.
+        self.wind_direction_mean = np.full((n, 2), np.nan)
         self.presearch_seconds = np.zeros(n)
         self.presearch_skipped = np.zeros(n, dtype=np.int64)
         self.diverged = np.zeros(n, dtype=bool)  # this episode's plume diverged (end_diverged_episodes)
@@ -336,6 +349,7 @@ class PlumeTask:
             self.diverged[i] = True  # reset() draws the next episode
             return
         self.last_detection[i] = np.nan
+        self.wind_direction_mean[i] = np.nan
         self.reading[i] = 0.0
         self._sense(np.array([i]))
         if task.zigzag_presearch:
@@ -448,6 +462,22 @@ class PlumeTask:
         if task.wind_noise_std > 0:
             measured = wind + np.stack([self._rngs[i].normal(0.0, task.wind_noise_std, 2) for i in ids])
         self.measured_wind[ids] = np.clip(measured, -task.wind_obs_max, task.wind_obs_max)
+        if task.observe_wind_spread:
+            self._average_wind_direction(ids)
+
+    def _average_wind_direction(self, ids: np.ndarray) -> None:
+        wind = self.measured_wind[ids]
+        unit = wind / np.maximum(np.linalg.norm(wind, axis=1, keepdims=True), 1e-9)
+        mean = self.wind_direction_mean[ids]
+        gain = 1.0 - math.exp(-self.task.step_seconds / WIND_SPREAD_SECONDS)
+        self.wind_direction_mean[ids] = np.where(np.isnan(mean), unit, mean + gain * (unit - mean))
+
+    def wind_spread(self, ids: np.ndarray) -> np.ndarray:
+        """Circular standard deviation (rad, in [0, pi]) of robots ``ids``' recent wind directions
+        (``observe_wind_spread``)."""
+        length = np.linalg.norm(self.wind_direction_mean[ids], axis=1)
+        length = np.clip(np.nan_to_num(length, nan=1.0), 1e-12, 1.0)
+        return np.minimum(np.sqrt(-2.0 * np.log(length)), math.pi)
 
     def _distance_to_source(self, ids: np.ndarray) -> np.ndarray:
         """Distance (m) from each robot of ``ids`` to its source."""
@@ -471,7 +501,8 @@ class PlumeTask:
 
         (vx, vy) = v (cos psi, sin psi) in m/s; (ux, uy) the measured wind in m/s; delta mapped to [0, 1] by
         ``delta_max`` and ``delta_encoding``; with ``observe_position`` also the position scaled to [-1, 1]
-        (dimensionless).
+        (dimensionless); with ``observe_wind_spread`` then the spread of the wind direction (rad, see
+        :meth:`wind_spread`).
         """
         ids = np.arange(self.n) if ids is None else ids
         v, delta_max = self.task.speed, self.task.delta_max
@@ -487,6 +518,8 @@ class PlumeTask:
             # Clipped: a robot that has just left the area reads the wall it crossed.
             columns += [np.clip((self.x[ids] - 0.5 * (x0 + x1)) / (0.5 * (x1 - x0)), -1.0, 1.0),
                         np.clip((self.y[ids] - 0.5 * (y0 + y1)) / (0.5 * (y1 - y0)), -1.0, 1.0)]
+        if self.task.observe_wind_spread:
+            columns.append(self.wind_spread(ids))
         return np.stack(columns, axis=1).astype(np.float32)
 
     def privileged_state(self, i: int) -> np.ndarray:

@@ -1,7 +1,7 @@
 """``sb3_plume validate``: choose among trained agents on the validation protocol (random starts and sources).
 
     sb3_plume validate runs/seed0/stage4/model.zip runs/seed1/stage4/model.zip [--method rtd3] [--zetas 2 5]
-        [--wind-angles 0 20 -20] [--episodes 600] [--seed 20000] [--out results/validation.md]
+        [--wind-angles 0 20 -20] [--episodes 600] [--seed 20000] [--first-trial 0] [--out results/validation.md]
 
 The protocol is :mod:`sb3_plume.experiments.validation`: agents are chosen here, and only then evaluated on the
 Table protocol (``sb3_plume tables``), which reports them. Writes the Markdown table and a JSON beside it.
@@ -31,6 +31,9 @@ def add_parser(subparsers) -> None:
                         help="turns of the mean wind, degrees counter-clockwise (one cell each per zeta)")
     parser.add_argument("--episodes", type=int, default=100, help="trials per cell")
     parser.add_argument("--seed", type=int, default=VALIDATION_SEED, help="first trial seed")
+    parser.add_argument("--first-trial", type=int, default=0,
+                        help="run trials FIRST_TRIAL.. of every cell: the rest of a shorter run, to be joined to it "
+                        "with scripts/join_validations.py")
     parser.add_argument("--source", nargs=2, type=float, default=None, metavar=("X", "Y"),
                         help="a fixed source (m) instead of a random one per trial (random starts stay)")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
@@ -50,10 +53,12 @@ def run(args: argparse.Namespace) -> int:
 
     if args.episodes < 1:
         raise ValueError(f"--episodes {args.episodes}: must be a number of trials >= 1")
+    if args.first_trial < 0:
+        raise ValueError(f"--first-trial {args.first_trial}: must be a trial number >= 0")
     if not args.out.parent.is_dir():
         raise FileNotFoundError(f"directory {str(args.out.parent)!r} for --out does not exist")
     protocol = ValidationProtocol(tuple(args.zetas), tuple(args.wind_angles), args.episodes, args.seed,
-                                  None if args.source is None else tuple(args.source))
+                                  None if args.source is None else tuple(args.source), args.first_trial)
     for model in args.models:  # every model checked before hours of trials
         policy_spec(args.method, model)
     entries = []
@@ -64,7 +69,8 @@ def run(args: argparse.Namespace) -> int:
     chosen = min(entries, key=lambda e: selection_score(e["cells"]))["model"]
     command = "sb3_plume " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     args.out.write_text(validation_markdown(entries, protocol, command, chosen))
-    args.out.with_suffix(".json").write_text(json.dumps({"command": command, "models": entries, "chosen": chosen},
+    args.out.with_suffix(".json").write_text(json.dumps({"command": command, "protocol": protocol.record(),
+                                                         "models": entries, "chosen": chosen},
                                                         indent=1))
     print(f"chosen: {chosen}")
     return 0

@@ -48,6 +48,8 @@ class EvaluationConfig:
     :param source: fixed source (x, y) m, or None for a random source per trial
     :param max_seconds: time limit T per trial (s); 400 in the paper's tests
     :param seed: seed of the run; trial seeds are derived from it
+    :param first_trial: run trials ``first_trial`` to ``first_trial + episodes - 1`` of that seed's sequence (0: from
+        the first), so that a longer run can be completed later with the same trials as if run at once
     :param workers: worker processes; None = one per CPU core (at most N)
     :param progress: show a tqdm progress bar on stderr
     :param keep_trajectories: store each trial's path (m) in its record
@@ -61,6 +63,7 @@ class EvaluationConfig:
     source: tuple[float, float] | None = TABLE_SOURCE
     max_seconds: float = TABLE_SECONDS
     seed: int = 0
+    first_trial: int = 0
     workers: int | None = None
     progress: bool = True
     keep_trajectories: bool = True
@@ -72,6 +75,8 @@ class EvaluationConfig:
 
         if int(self.episodes) != self.episodes or self.episodes < 1:
             raise ValueError(f"episodes={self.episodes!r} must be a positive whole number")
+        if int(self.first_trial) != self.first_trial or self.first_trial < 0:
+            raise ValueError(f"first_trial={self.first_trial!r} must be a whole number >= 0")
         if not (math.isfinite(self.zeta) and self.zeta >= 0):
             raise ValueError(f"zeta={self.zeta!r} must be a number >= 0")
         if not (math.isfinite(self.max_seconds) and self.max_seconds > 0):
@@ -155,9 +160,11 @@ class EvaluationResult:
                 f"(seed {self.seed}, {self.wall_seconds:.1f} s wall on {self.workers} workers)")
 
 
-def trial_seeds(seed: int, episodes: int) -> list[int]:
-    """Per-trial env seeds: trial i's seed depends only on (seed, i), never on the number of trials."""
-    return [int(child.generate_state(1)[0]) for child in np.random.SeedSequence(int(seed)).spawn(episodes)]
+def trial_seeds(seed: int, episodes: int, first: int = 0) -> list[int]:
+    """Per-trial env seeds of trials ``first`` to ``first + episodes - 1``: trial i's seed depends only on (seed, i),
+    never on the number of trials (the i-th child of ``SeedSequence(seed)``)."""
+    return [int(np.random.SeedSequence(int(seed), spawn_key=(i,)).generate_state(1)[0])
+            for i in range(int(first), int(first) + int(episodes))]
 
 
 def make_env(config: EvaluationConfig, policy: Policy):
@@ -294,7 +301,7 @@ def evaluate(spec: PolicySpec | Policy, config: EvaluationConfig, method: str | 
     config.validate()
     if isinstance(spec, PolicySpec):
         spec.validate()
-    seeds = trial_seeds(config.seed, config.episodes)
+    seeds = trial_seeds(config.seed, config.episodes, config.first_trial)
     jobs = list(enumerate(seeds))
     workers = config.n_workers() if isinstance(spec, PolicySpec) else 1
     name = method or getattr(spec, "method", type(spec).__name__)

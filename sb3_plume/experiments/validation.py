@@ -29,6 +29,7 @@ class ValidationProtocol:
     episodes: int = 100
     seed: int = VALIDATION_SEED
     source: tuple[float, float] | None = None  # a fixed source (random starts stay), or None for random ones
+    first_trial: int = 0  # run trials first_trial.. of every cell: the rest of a shorter run (join_validations)
 
     def cells(self) -> list[tuple[float, float]]:
         return [(zeta, angle) for angle in self.wind_angles for zeta in self.zetas]
@@ -36,8 +37,16 @@ class ValidationProtocol:
     def describe(self) -> str:
         positions = ("Random start and random source per trial" if self.source is None else
                      f"Random start per trial, source fixed at ({self.source[0]:g}, {self.source[1]:g}) m")
-        return (f"{positions}, 400 s, {self.episodes} trials per cell, trial seeds from {self.seed}. Success and "
+        trials = (f"{self.episodes} trials per cell" if not self.first_trial else
+                  f"trials {self.first_trial} to {self.first_trial + self.episodes - 1} of every cell")
+        return (f"{positions}, 400 s, {trials}, trial seeds from {self.seed}. Success and "
                 "mean search time (s, over successes).")
+
+    def record(self) -> dict[str, Any]:
+        """What the JSON keeps of the protocol, for :func:`join_validations`."""
+        return {"zetas": list(self.zetas), "wind_angles": list(self.wind_angles), "episodes": self.episodes,
+                "seed": self.seed, "source": None if self.source is None else list(self.source),
+                "first_trial": self.first_trial}
 
 
 def cell_name(zeta: float, angle: float) -> str:
@@ -62,7 +71,8 @@ def validate_model(method: str, model: str, protocol: ValidationProtocol, worker
     for zeta, angle in protocol.cells():
         wind = (math.cos(math.radians(angle)), math.sin(math.radians(angle)))
         config = EvaluationConfig(episodes=protocol.episodes, zeta=zeta, start=None, source=protocol.source,
-                                  seed=protocol.seed, mean_wind=wind, workers=workers, progress=False,
+                                  seed=protocol.seed, first_trial=protocol.first_trial, mean_wind=wind,
+                                  workers=workers, progress=False,
                                   keep_trajectories=False)
         result = evaluate(spec, config, method=method)
         cells[cell_name(zeta, angle)] = {"successes": result.successes, "episodes": result.episodes,
@@ -96,10 +106,11 @@ def selection_score(cells: dict[str, dict[str, Any]]) -> tuple[int, float]:
 
 
 def validation_markdown(entries: list[dict[str, Any]], protocol: ValidationProtocol, command: str,
-                        chosen: str) -> str:
+                        chosen: str, commands_line: str | None = None) -> str:
+    """The Markdown report; ``commands_line`` replaces the line "Command: `command`" (joined runs)."""
     header = " | ".join(cell_name(z, a) for z, a in protocol.cells())
     rows = [f"| `{e['model']}` | {format_cells(e['cells'])} |" for e in entries]
-    return "\n".join(["# Validation protocol (agent selection)", "", f"Command: `{command}`", "",
+    return "\n".join(["# Validation protocol (agent selection)", "", commands_line or f"Command: `{command}`", "",
                       protocol.describe(), "", f"| model | {header} |", "|---|" + "---|" * len(protocol.cells()),
                       *rows, "", f"Chosen (most successes over the cells, then the shortest mean time): `{chosen}`.",
                       "", *paired_lines(entries, chosen), ""])
@@ -109,3 +120,44 @@ def format_cells(cells: dict[str, dict[str, Any]]) -> str:
     return " | ".join(f"{c['successes']}/{c['episodes']}, "
                       f"{'—' if c['mean_search_time'] is None else format(c['mean_search_time'], '.0f')} s"
                       + (f" ({c['diverged']} diverged)" if c["diverged"] else "") for c in cells.values())
+
+
+def join_validations(first: dict[str, Any], rest: dict[str, Any]) -> dict[str, Any]:
+    """One validation JSON from two runs of the same models and cells, ``rest`` run with ``--first-trial`` equal to
+    ``first``'s trials per cell (the same trial seed): as if all trials had been run at once. A file without a
+    ``protocol`` record (written before it was kept) counts as starting at trial 0."""
+    start = first.get("protocol", {}).get("first_trial", 0)
+    protocol = rest.get("protocol")
+    if protocol is None:
+        raise ValueError("the second file has no protocol record: run it with sb3_plume validate --first-trial")
+    models = {e["model"]: e["cells"] for e in first["models"]}
+    if sorted(models) != sorted(e["model"] for e in rest["models"]):
+        raise ValueError(f"the two files validate different models: {sorted(models)} and "
+                         f"{sorted(e['model'] for e in rest['models'])}")
+    if "protocol" in first and first["protocol"]["seed"] != protocol["seed"]:
+        raise ValueError(f"the two files use different trial seeds: {first['protocol']['seed']} and {protocol['seed']}")
+    entries = []
+    for entry in rest["models"]:
+        before = models[entry["model"]]
+        if list(before) != list(entry["cells"]):
+            raise ValueError(f"{entry['model']}: the two files hold different cells: {list(before)} and "
+                             f"{list(entry['cells'])}")
+        cells = {}
+        for name, late in entry["cells"].items():
+            early = before[name]
+            if start + early["episodes"] != protocol["first_trial"]:
+                raise ValueError(f"{entry['model']}, {name}: the first file holds trials {start} to "
+                                 f"{start + early['episodes'] - 1}, the second starts at trial "
+                                 f"{protocol['first_trial']}")
+            found = early["successes"] + late["successes"]
+            times = [(c["mean_search_time"], c["successes"]) for c in (early, late) if c["successes"]]
+            cells[name] = {"successes": found, "episodes": early["episodes"] + late["episodes"],
+                           "mean_search_time": sum(t * n for t, n in times) / found if found else None,
+                           "diverged": early["diverged"] + late["diverged"],
+                           "outcomes": early["outcomes"] + late["outcomes"]}
+        entries.append({"model": entry["model"], "cells": cells})
+    chosen = min(entries, key=lambda e: selection_score(e["cells"]))["model"]
+    per_cell = next(iter(entries[0]["cells"].values()))["episodes"]
+    joined = {**protocol, "first_trial": start, "episodes": per_cell}
+    return {"commands": [first.get("command"), rest.get("command")], "protocol": joined, "models": entries,
+            "chosen": chosen}

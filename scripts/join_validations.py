@@ -26,13 +26,10 @@ def main() -> int:
     parser.add_argument("--out", type=Path, required=True, help="Markdown output (the JSON goes beside it)")
     args = parser.parse_args()
     joined = join_validations(json.loads(args.first.read_text()), json.loads(args.rest.read_text()))
-    record = joined["protocol"]
-    protocol = ValidationProtocol(tuple(record["zetas"]), tuple(record["wind_angles"]), record["episodes"],
-                                  record["seed"], None if record["source"] is None else tuple(record["source"]),
-                                  record["first_trial"])
+    protocol = ValidationProtocol.from_record(joined["protocol"])
     commands = ("Commands: " + " and ".join(f"`{c}`" for c in joined["commands"])
                 + f", joined by `python scripts/join_validations.py {args.first} {args.rest} --out {args.out}`")
-    text = validation_markdown(joined["models"], protocol, "", joined["chosen"], commands_line=commands)
+    text = validation_markdown(joined["models"], protocol, commands, joined["chosen"])
     args.out.write_text(text)
     args.out.with_suffix(".json").write_text(json.dumps(joined, indent=1))
     print(text)

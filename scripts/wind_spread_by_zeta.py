@@ -34,7 +34,7 @@ def spreads_before_detection(zeta: float, episodes: int, seed: int) -> dict[int,
         obs, info = env.reset(seed=seed + episode)
         for step in range(1, max(TIMES) + 1):
             obs, _, terminated, truncated, info = env.step(np.zeros(1, dtype=np.float32))  # the navigator alone
-            if terminated or truncated or np.isfinite(info["time_since_detection"]) or info["detected"]:
+            if terminated or truncated or np.isfinite(info["time_since_detection"]):  # ended, or odour met
                 break
             if step in found:
                 found[step].append(float(obs[-2]))  # the spread; the navigator's action comes last

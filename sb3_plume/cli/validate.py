@@ -68,7 +68,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"| `{model}` | {format_cells(cells)} |", flush=True)
     chosen = min(entries, key=lambda e: selection_score(e["cells"]))["model"]
     command = "sb3_plume " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    args.out.write_text(validation_markdown(entries, protocol, command, chosen))
+    args.out.write_text(validation_markdown(entries, protocol, f"Command: `{command}`", chosen))
     args.out.with_suffix(".json").write_text(json.dumps({"command": command, "protocol": protocol.record(),
                                                          "models": entries, "chosen": chosen},
                                                         indent=1))

@@ -267,6 +267,7 @@ class PlumeTask:
         self._zigzag = ZigzagNavigator(plume.x_range, plume.y_range)
         tc = task.sensor_time_constant
         self._filter_gain = 1.0 if tc is None else 1.0 - math.exp(-task.step_seconds / tc)
+        self._wind_spread_gain = 1.0 - math.exp(-task.step_seconds / WIND_SPREAD_SECONDS)
 
     # ------------------------------------------------------------------ episode start
     def reset(self, i: int, rng: np.random.Generator, options: dict[str, Any] | None = None) -> None:
@@ -469,8 +470,7 @@ class PlumeTask:
         wind = self.measured_wind[ids]
         unit = wind / np.maximum(np.linalg.norm(wind, axis=1, keepdims=True), 1e-9)
         mean = self.wind_direction_mean[ids]
-        gain = 1.0 - math.exp(-self.task.step_seconds / WIND_SPREAD_SECONDS)
-        self.wind_direction_mean[ids] = np.where(np.isnan(mean), unit, mean + gain * (unit - mean))
+        self.wind_direction_mean[ids] = np.where(np.isnan(mean), unit, mean + self._wind_spread_gain * (unit - mean))
 
     def wind_spread(self, ids: np.ndarray) -> np.ndarray:
         """Circular standard deviation (rad, in [0, pi]) of robots ``ids``' recent wind directions

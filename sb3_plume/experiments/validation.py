@@ -48,6 +48,12 @@ class ValidationProtocol:
                 "seed": self.seed, "source": None if self.source is None else list(self.source),
                 "first_trial": self.first_trial}
 
+    @classmethod
+    def from_record(cls, record: dict[str, Any]) -> ValidationProtocol:
+        """The protocol :meth:`record` wrote."""
+        return cls(tuple(record["zetas"]), tuple(record["wind_angles"]), record["episodes"], record["seed"],
+                   None if record["source"] is None else tuple(record["source"]), record["first_trial"])
+
 
 def cell_name(zeta: float, angle: float) -> str:
     return f"zeta = {zeta:g}" + (f", wind {angle:+g} deg" if angle else "")
@@ -105,12 +111,12 @@ def selection_score(cells: dict[str, dict[str, Any]]) -> tuple[int, float]:
     return (-sum(c["successes"] for c in cells.values()), sum(times) / max(len(times), 1))
 
 
-def validation_markdown(entries: list[dict[str, Any]], protocol: ValidationProtocol, command: str,
-                        chosen: str, commands_line: str | None = None) -> str:
-    """The Markdown report; ``commands_line`` replaces the line "Command: `command`" (joined runs)."""
+def validation_markdown(entries: list[dict[str, Any]], protocol: ValidationProtocol, command_line: str,
+                        chosen: str) -> str:
+    """The Markdown report; ``command_line`` says how it was made (e.g. "Command: `sb3_plume validate ...`")."""
     header = " | ".join(cell_name(z, a) for z, a in protocol.cells())
     rows = [f"| `{e['model']}` | {format_cells(e['cells'])} |" for e in entries]
-    return "\n".join(["# Validation protocol (agent selection)", "", commands_line or f"Command: `{command}`", "",
+    return "\n".join(["# Validation protocol (agent selection)", "", command_line, "",
                       protocol.describe(), "", f"| model | {header} |", "|---|" + "---|" * len(protocol.cells()),
                       *rows, "", f"Chosen (most successes over the cells, then the shortest mean time): `{chosen}`.",
                       "", *paired_lines(entries, chosen), ""])

@@ -67,7 +67,7 @@ def test_join_refuses_runs_that_do_not_follow_each_other():
         join_validations(run(0, 3), run(4, 2))
     with pytest.raises(ValueError, match="different models"):
         join_validations(run(0, 3), run(3, 2, model="N"))
-    with pytest.raises(ValueError, match="different trial seeds: 20000 and 1"):
+    with pytest.raises(ValueError, match="different trial seeds: seed 20000 and 1"):
         join_validations(run(0, 3), run(3, 2, seed=1))
     old_file = {"models": run(0, 3)["models"]}  # written before the protocol record was kept
     assert join_validations(old_file, run(3, 2))["models"][0]["cells"]["zeta = 2"]["outcomes"] == [1, 0, 0, 1, 0]

@@ -38,6 +38,9 @@ def add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
                         help="source position in m (default 20 0)")
     parser.add_argument("--random-start", action="store_true", help="draw a random start per trial")
     parser.add_argument("--random-source", action="store_true", help="draw a random source per trial")
+    parser.add_argument("--downwind-start", action="store_true",
+                        help="draw each start downwind of its source, within 45 deg of the mean wind (a random start "
+                             "of the Table start's kind; with --random-source the source is drawn with it)")
     parser.add_argument("--mean-wind", type=float, nargs=2, default=TABLE_MEAN_WIND, metavar=("UX", "UY"),
                         help="mean wind U0 in m/s (default 1 0)")
     parser.add_argument("--max-steps", type=float, default=TABLE_SECONDS, metavar="S",
@@ -76,8 +79,8 @@ def protocol_from_args(args: argparse.Namespace, **overrides) -> tuple[PolicySpe
     spec.validate()
     settings = dict(
         zeta=args.zeta, mean_wind=tuple(args.mean_wind), max_seconds=args.max_steps, seed=args.seed,
-        start=None if args.random_start else tuple(args.start),
-        source=None if args.random_source else tuple(args.source),
+        start=None if args.random_start or args.downwind_start else tuple(args.start),
+        source=None if args.random_source else tuple(args.source), downwind_start=args.downwind_start,
     )
     settings.update(overrides)
     config = EvaluationConfig(**settings)

@@ -1,7 +1,8 @@
 """``sb3_plume validate``: choose among trained agents on the validation protocol (random starts and sources).
 
     sb3_plume validate runs/seed0/stage4/model.zip runs/seed1/stage4/model.zip [--method rtd3] [--zetas 2 5]
-        [--wind-angles 0 20 -20] [--episodes 600] [--seed 20000] [--first-trial 0] [--out results/validation.md]
+        [--wind-angles 0 20 -20] [--episodes 600] [--seed 20000] [--first-trial 0] [--downwind-starts]
+        [--out results/validation.md]
 
 The protocol is :mod:`sb3_plume.experiments.validation`: agents are chosen here, and only then evaluated on the
 Table protocol (``sb3_plume tables``), which reports them. Writes the Markdown table and a JSON beside it.
@@ -36,6 +37,9 @@ def add_parser(subparsers) -> None:
                         "with scripts/join_validations.py")
     parser.add_argument("--source", nargs=2, type=float, default=None, metavar=("X", "Y"),
                         help="a fixed source (m) instead of a random one per trial (random starts stay)")
+    parser.add_argument("--downwind-starts", action="store_true",
+                        help="draw every start downwind of its source, within 45 deg of the mean wind (the Table "
+                             "start's kind of place, drawn at random)")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     parser.add_argument("--out", type=Path, default=Path("results/validation.md"), help="Markdown output")
     parser.set_defaults(func=run)
@@ -58,7 +62,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.out.parent.is_dir():
         raise FileNotFoundError(f"directory {str(args.out.parent)!r} for --out does not exist")
     protocol = ValidationProtocol(tuple(args.zetas), tuple(args.wind_angles), args.episodes, args.seed,
-                                  None if args.source is None else tuple(args.source), args.first_trial)
+                                  None if args.source is None else tuple(args.source), args.first_trial,
+                                  args.downwind_starts)
     for model in args.models:  # every model checked before hours of trials
         policy_spec(args.method, model)
     entries = []

@@ -41,6 +41,11 @@ OBSERVATION_SIZE_WITH_POSITION = 7
 #: tells zeta = 2 from zeta = 5 in most episodes (scripts/wind_spread_by_zeta.py: medians 0.10 and 0.42 rad at
 #: 60 s, AUC 0.94), short enough to say something in the first half-minute.
 WIND_SPREAD_SECONDS = 40.0
+#: Half-angle (rad) of the cone around the mean wind, seen from the source, that a downwind start is drawn in
+#: (``TaskConfig.downwind_start_probability``).
+DOWNWIND_START_HALF_ANGLE = math.pi / 4
+#: Tries at drawing a random start (and, for a downwind start with a random source, its source) before giving up.
+START_TRIES = 1000
 #: How delta (the time since the last detection) can be reported: see ``TaskConfig.delta_encoding``.
 DELTA_ENCODINGS = ("linear", "log")
 #: Task settings that change what an observation means (not its size alone): a policy trained with them needs
@@ -110,6 +115,12 @@ class TaskConfig:
     :param source_margin: random sources keep this distance from the area walls (m)
     :param start_margin: random starts keep this distance from the area walls (m)
     :param min_start_distance: random starts keep this distance from the source (m)
+    :param downwind_start_probability: with this probability a random start is drawn downwind of the source
+        instead of anywhere: within :data:`DOWNWIND_START_HALF_ANGLE` of the episode's mean wind direction
+        seen from the source (the paper's Table start, (80, -40) m from a source at (20, 0) m, is 34 deg off
+        it). With ``random_source`` the source is drawn again with the start until the pair fits in the area,
+        so such episodes also hold fewer sources near the downwind wall. A search that starts downwind has its
+        plume upwind; on uniform starts it is upwind only about half the time. 0 (default): starts anywhere
     :param zeta_range: None (the configured zeta), or (low, high): draw the turbulence zeta uniformly in
         [low, high] at every reset (domain randomization for training; it overrides ``set_zeta``)
     :param wind_angle_range: None (the configured mean wind), or (low, high) in degrees: at every reset turn
@@ -147,6 +158,7 @@ class TaskConfig:
     start: tuple[float, float] | None = None
     start_margin: float = 5.0
     min_start_distance: float = 10.0
+    downwind_start_probability: float = 0.0
     detection_reward: float = REWARD_DETECTION
     distance_shaping: float = 0.0
     shaping_gamma: float = 1.0
@@ -208,6 +220,8 @@ class TaskConfig:
             plume.replace(zeta=float(self.zeta_range[1]))  # the wind scheme stays stable at the largest zeta
         if not all(math.isfinite(z) and 0.0 <= z <= ZETA_MAX for z in self.replay_zetas):
             raise ValueError(f"replay_zetas={list(self.replay_zetas)!r} must be turbulences in [0, {ZETA_MAX}]")
+        if not (math.isfinite(self.downwind_start_probability) and 0.0 <= self.downwind_start_probability <= 1.0):
+            raise ValueError(f"downwind_start_probability={self.downwind_start_probability!r} must be in [0, 1]")
         if not (math.isfinite(self.replay_zeta_probability) and 0.0 <= self.replay_zeta_probability <= 1.0):
             raise ValueError(f"replay_zeta_probability={self.replay_zeta_probability!r} must be in [0, 1]")
         if self.replay_zeta_probability > 0 and not self.replay_zetas:
@@ -320,18 +334,23 @@ class PlumeTask:
     def _start_episode(self, i: int, rng: np.random.Generator, options: dict[str, Any]) -> None:
         cfg, task = self.plume_config, self.task
         self._randomize_plume(i, rng)
+        start = options.get("start", task.start)
+        # The draw happens only with the option on, so other settings keep their random stream.
+        downwind = (start is None and task.downwind_start_probability > 0
+                    and rng.random() < task.downwind_start_probability)
+        redraw_source = options.get("source") is None and task.random_source
         if options.get("source") is not None:
             self.sim.configure([i], source=tuple(options["source"]))
-        elif task.random_source:
-            (x0, x1), (y0, y1), m = cfg.x_range, cfg.y_range, task.source_margin
-            self.sim.configure([i], source=tuple(rng.uniform([x0 + m, y0 + m], [x1 - m, y1 - m])))
-        source = self.sim.source[i]
-        start = options.get("start", task.start)
+        elif redraw_source and not downwind:
+            self.sim.configure([i], source=self._random_source(rng))
         if start is not None:
             cfg.check_inside("start", start)
             sx, sy = float(start[0]), float(start[1])
+        elif downwind:
+            source, (sx, sy) = self._downwind_start(rng, i, redraw_source)
+            self.sim.configure([i], source=source)
         else:
-            sx, sy = self._random_start(rng, source)
+            sx, sy = self._random_start(rng, self.sim.source[i])
         heading = options.get("heading")
         if heading is not None and not math.isfinite(float(heading)):
             raise ValueError(f"heading={heading!r} must be a finite angle in rad")
@@ -372,9 +391,35 @@ class PlumeTask:
             c, s = math.cos(angle), math.sin(angle)
             self.sim.configure([i], mean_wind=(c * ux - s * uy, s * ux + c * uy))
 
+    def _random_source(self, rng: np.random.Generator) -> tuple[float, float]:
+        (x0, x1), (y0, y1), m = self.plume_config.x_range, self.plume_config.y_range, self.task.source_margin
+        x, y = rng.uniform([x0 + m, y0 + m], [x1 - m, y1 - m])
+        return float(x), float(y)
+
+    def _downwind_start(self, rng: np.random.Generator, i: int,
+                        redraw_source: bool) -> tuple[tuple[float, float], tuple[float, float]]:
+        """A source (robot ``i``'s, or a new random one with ``redraw_source``) and a random start downwind of it:
+        within :data:`DOWNWIND_START_HALF_ANGLE` of the episode's mean wind and ``min_start_distance`` away."""
+        (x0, x1), (y0, y1), m = self.plume_config.x_range, self.plume_config.y_range, self.task.start_margin
+        wind = self.sim.mean_wind[i] / max(float(np.hypot(*self.sim.mean_wind[i])), 1e-12)
+        cos_limit = math.cos(DOWNWIND_START_HALF_ANGLE)
+        source = tuple(map(float, self.sim.source[i]))
+        for _ in range(START_TRIES):
+            if redraw_source:
+                source = self._random_source(rng)
+            p = rng.uniform([x0 + m, y0 + m], [x1 - m, y1 - m])
+            offset = p - np.asarray(source)
+            distance = float(np.hypot(*offset))
+            if distance >= self.task.min_start_distance and offset @ wind >= cos_limit * distance:
+                return source, (float(p[0]), float(p[1]))
+        raise ValueError(
+            f"no start downwind of the source {source} (within {math.degrees(DOWNWIND_START_HALF_ANGLE):g} deg of "
+            f"the mean wind), at least min_start_distance={self.task.min_start_distance} m from it and "
+            f"start_margin={m} m inside the walls: move the source upwind or set downwind_start_probability=0")
+
     def _random_start(self, rng: np.random.Generator, source: np.ndarray) -> tuple[float, float]:
         (x0, x1), (y0, y1), m = self.plume_config.x_range, self.plume_config.y_range, self.task.start_margin
-        for _ in range(1000):
+        for _ in range(START_TRIES):
             p = rng.uniform([x0 + m, y0 + m], [x1 - m, y1 - m])
             if np.hypot(*(p - source)) >= self.task.min_start_distance:
                 return float(p[0]), float(p[1])

@@ -46,6 +46,9 @@ class EvaluationConfig:
     :param mean_wind: U0 (m/s)
     :param start: fixed start (x, y) m, or None for a random start per trial (the env's rule)
     :param source: fixed source (x, y) m, or None for a random source per trial
+    :param downwind_start: draw each trial's start downwind of its source, within 45 deg of the mean wind (the
+        env's ``downwind_start_probability`` 1; the Table start's kind of place without the Table's own start);
+        with ``source`` None the env draws the source with it. Needs ``start`` None
     :param max_seconds: time limit T per trial (s); 400 in the paper's tests
     :param seed: seed of the run; trial seeds are derived from it
     :param first_trial: run trials ``first_trial`` to ``first_trial + episodes - 1`` of that seed's sequence (0: from
@@ -61,6 +64,7 @@ class EvaluationConfig:
     mean_wind: tuple[float, float] = TABLE_MEAN_WIND
     start: tuple[float, float] | None = TABLE_START
     source: tuple[float, float] | None = TABLE_SOURCE
+    downwind_start: bool = False
     max_seconds: float = TABLE_SECONDS
     seed: int = 0
     first_trial: int = 0
@@ -81,6 +85,8 @@ class EvaluationConfig:
             raise ValueError(f"zeta={self.zeta!r} must be a number >= 0")
         if not (math.isfinite(self.max_seconds) and self.max_seconds > 0):
             raise ValueError(f"max_seconds={self.max_seconds!r} must be a positive number of seconds")
+        if self.downwind_start and self.start is not None:
+            raise ValueError(f"downwind_start=True draws the start: it needs start=None, not {self.start!r}")
         if self.workers is not None and self.workers < 1:
             raise ValueError(f"workers={self.workers!r} must be at least 1")
         # PlumeConfig checks zeta's upper bound, the mean wind and the source against the area.
@@ -176,14 +182,20 @@ def make_env(config: EvaluationConfig, policy: Policy):
     from sb3_plume.envs import PlumeTrackingEnv
 
     kwargs = {**config.env_kwargs, **getattr(policy, "env_kwargs", {})}
+    if config.downwind_start:
+        kwargs.update(downwind_start_probability=1.0, random_source=config.source is None)
     return PlumeTrackingEnv(zeta=config.zeta, mean_wind=config.mean_wind, max_episode_seconds=config.max_seconds,
                             zigzag_presearch=policy.zigzag_presearch, **kwargs)
 
 
-def trial_positions(config: EvaluationConfig, seed: int) -> tuple[tuple[float, float] | None, tuple[float, float]]:
-    """Start (None = the env draws it) and source of a trial; random sources come from the trial seed."""
+def trial_positions(config: EvaluationConfig, seed: int
+                    ) -> tuple[tuple[float, float] | None, tuple[float, float] | None]:
+    """Start and source of a trial (None: the env draws it); random sources come from the trial seed, or with a
+    downwind start from the env, which draws them together."""
     if config.source is not None:
         return config.start, (float(config.source[0]), float(config.source[1]))
+    if config.downwind_start:
+        return None, None
     from sb3_plume.simulator import PlumeConfig
 
     (x0, x1), (y0, y1) = PlumeConfig().x_range, PlumeConfig().y_range
@@ -207,7 +219,9 @@ def run_trial(env, policy: Policy, config: EvaluationConfig, index: int, seed: i
     from sb3_plume.simulator import PlumeInstabilityError
 
     start, source = trial_positions(config, seed)
-    options: dict[str, Any] = {"source": source}
+    options: dict[str, Any] = {}
+    if source is not None:
+        options["source"] = source
     if start is not None:
         options["start"] = start
     first_detection: float | None = None
@@ -226,7 +240,7 @@ def run_trial(env, policy: Policy, config: EvaluationConfig, index: int, seed: i
             success = bool(info["is_success"])
             done = terminated or truncated
     except PlumeInstabilityError:
-        return _diverged_record(env, config, index, seed, source, first_detection, in_reset)
+        return _diverged_record(env, config, index, seed, first_detection, in_reset)
     if success:
         outcome = "found"
     elif info["time"] >= config.max_seconds - 1e-9:
@@ -237,12 +251,12 @@ def run_trial(env, policy: Policy, config: EvaluationConfig, index: int, seed: i
         index=index, seed=seed, success=success, outcome=outcome,
         search_time=float(info["time"]) if success else None, end_time=float(info["time"]),
         presearch_seconds=float(info["presearch_seconds"]), first_detection_time=first_detection,
-        start=_start_of(env), source=source, trajectory=_path_of(env, config),
+        start=_start_of(env), source=_source_of(env), trajectory=_path_of(env, config),
     )
 
 
-def _diverged_record(env, config: EvaluationConfig, index: int, seed: int, source: tuple[float, float],
-                     first_detection: float | None, in_reset: bool) -> TrialRecord:
+def _diverged_record(env, config: EvaluationConfig, index: int, seed: int, first_detection: float | None,
+                     in_reset: bool) -> TrialRecord:
     """The record of a trial whose plume diverged, at reset or while the robot searched."""
     task = env.unwrapped.task
     # Inside reset the robot's clock only runs during the zigzag pre-search, which records its length at its end.
@@ -250,7 +264,7 @@ def _diverged_record(env, config: EvaluationConfig, index: int, seed: int, sourc
     return TrialRecord(
         index=index, seed=seed, success=False, outcome="diverged", search_time=None,
         end_time=float(task.time[0]), presearch_seconds=presearch,
-        first_detection_time=first_detection, start=_start_of(env), source=source,
+        first_detection_time=first_detection, start=_start_of(env), source=_source_of(env),
         trajectory=_path_of(env, config),
     )
 
@@ -258,6 +272,12 @@ def _diverged_record(env, config: EvaluationConfig, index: int, seed: int, sourc
 def _start_of(env) -> tuple[float, float]:
     """Where robot 0 started (m): the first point of its trajectory."""
     x, y = env.unwrapped.task.trajectories[0][0]
+    return float(x), float(y)
+
+
+def _source_of(env) -> tuple[float, float]:
+    """Robot 0's source (m) this trial: the protocol's, or the one the env drew."""
+    x, y = env.unwrapped.task.sim.source[0]
     return float(x), float(y)
 
 

@@ -30,13 +30,16 @@ class ValidationProtocol:
     seed: int = VALIDATION_SEED
     source: tuple[float, float] | None = None  # a fixed source (random starts stay), or None for random ones
     first_trial: int = 0  # run trials first_trial.. of every cell: the rest of a shorter run (join_validations)
+    downwind_starts: bool = False  # every start downwind of its source (EvaluationConfig.downwind_start)
 
     def cells(self) -> list[tuple[float, float]]:
         return [(zeta, angle) for angle in self.wind_angles for zeta in self.zetas]
 
     def describe(self) -> str:
-        positions = ("Random start and random source per trial" if self.source is None else
-                     f"Random start per trial, source fixed at ({self.source[0]:g}, {self.source[1]:g}) m")
+        start = "Random start downwind of the source (within 45 deg of the mean wind)" if self.downwind_starts \
+            else "Random start"
+        positions = (f"{start} and random source per trial" if self.source is None else
+                     f"{start} per trial, source fixed at ({self.source[0]:g}, {self.source[1]:g}) m")
         trials = (f"{self.episodes} trials per cell" if not self.first_trial else
                   f"trials {self.first_trial} to {self.first_trial + self.episodes - 1} of every cell")
         return (f"{positions}, 400 s, {trials}, trial seeds from {self.seed}. Success and "
@@ -46,13 +49,14 @@ class ValidationProtocol:
         """What the JSON keeps of the protocol, for :func:`join_validations`."""
         return {"zetas": list(self.zetas), "wind_angles": list(self.wind_angles), "episodes": self.episodes,
                 "seed": self.seed, "source": None if self.source is None else list(self.source),
-                "first_trial": self.first_trial}
+                "first_trial": self.first_trial, "downwind_starts": self.downwind_starts}
 
     @classmethod
     def from_record(cls, record: dict[str, Any]) -> ValidationProtocol:
         """The protocol :meth:`record` wrote."""
         return cls(tuple(record["zetas"]), tuple(record["wind_angles"]), record["episodes"], record["seed"],
-                   None if record["source"] is None else tuple(record["source"]), record["first_trial"])
+                   None if record["source"] is None else tuple(record["source"]), record["first_trial"],
+                   record.get("downwind_starts", False))
 
 
 def cell_name(zeta: float, angle: float) -> str:
@@ -77,6 +81,7 @@ def validate_model(method: str, model: str, protocol: ValidationProtocol, worker
     for zeta, angle in protocol.cells():
         wind = (math.cos(math.radians(angle)), math.sin(math.radians(angle)))
         config = EvaluationConfig(episodes=protocol.episodes, zeta=zeta, start=None, source=protocol.source,
+                                  downwind_start=protocol.downwind_starts,
                                   seed=protocol.seed, first_trial=protocol.first_trial, mean_wind=wind,
                                   workers=workers, progress=False,
                                   keep_trajectories=False)
@@ -140,8 +145,10 @@ def join_validations(first: dict[str, Any], rest: dict[str, Any]) -> dict[str, A
     if sorted(models) != sorted(e["model"] for e in rest["models"]):
         raise ValueError(f"the two files validate different models: {sorted(models)} and "
                          f"{sorted(e['model'] for e in rest['models'])}")
-    if "protocol" in first and first["protocol"]["seed"] != protocol["seed"]:
-        raise ValueError(f"the two files use different trial seeds: {first['protocol']['seed']} and {protocol['seed']}")
+    for key, what in (("seed", "trial seeds"), ("source", "sources"), ("downwind_starts", "start rules")):
+        if "protocol" in first and first["protocol"].get(key, False) != protocol.get(key, False):
+            raise ValueError(f"the two files use different {what}: {key} {first['protocol'].get(key, False)!r} "
+                             f"and {protocol.get(key, False)!r}")
     entries = []
     for entry in rest["models"]:
         before = models[entry["model"]]

@@ -2,12 +2,15 @@
 
     python scripts/trial_outcomes.py RESULT.json [RESULT.json ...] [--x-range 0 100] [--y-range -50 50]
     python scripts/trial_outcomes.py A.json --versus B.json   # the same trials of two methods, side by side
+    python scripts/trial_outcomes.py A.json --positions-at 10 20 30 40   # where the robots are in the first 40 s
 
 Per file: successes; the outcomes (found, timeout, left_area); the trials that never detected odour; which wall
 each exit crossed; and, over the successful trials, the mean time of the first detection, the straight-line
 distance (m) from the robot's position then to the source and the mean time (s) from then to the source. The
 files need their trajectories (do not pass ``--no-trajectories``). With ``--versus B.json`` (the same command
-with another method: the same trial seeds) it also counts the trials by (outcome in A, outcome in B). Used in
+with another method: the same trial seeds) it also counts the trials by (outcome in A, outcome in B). With
+``--positions-at T...`` it adds the mean position (m) of the robots T s after their start and their mean distance
+(m) to the source then (a trial that ended before T counts where it ended): which way a search goes first. Used in
 ``docs/experiments/imitation.md``.
 """
 
@@ -32,7 +35,20 @@ def exit_wall(position, x_range, y_range) -> str:
     return f"y = {y0:g}" if y < y0 else f"y = {y1:g}"
 
 
-def summarise(result: dict, x_range, y_range) -> dict:
+def positions_at(trials: list[dict], seconds: list[float]) -> dict[str, list[float]]:
+    """Per time T (s): the robots' mean (x, y) and mean distance to the source T s after the start (the last point of a
+    trial that ended sooner); one trajectory point per 1-s step."""
+    out = {}
+    for t_s in seconds:
+        points = np.array([t["trajectory"][min(int(round(t_s)), len(t["trajectory"]) - 1)] for t in trials])
+        sources = np.array([t["source"] for t in trials])
+        x, y = points.mean(axis=0)
+        distance = np.hypot(*(points - sources).T).mean()
+        out[f"{t_s:g} s: mean x, y, distance to source (m)"] = [round(float(v), 1) for v in (x, y, distance)]
+    return out
+
+
+def summarise(result: dict, x_range, y_range, seconds: list[float] = ()) -> dict:
     trials = result["trials"]
     if any(t.get("trajectory") is None for t in trials):
         raise ValueError("the file has no trajectories: rerun sb3_plume evaluate without --no-trajectories")
@@ -51,6 +67,7 @@ def summarise(result: dict, x_range, y_range) -> dict:
                                       for t in trials if t["outcome"] == "left_area")),
         "successes: mean first detection (s), distance then (m), time after (s)":
             [round(float(v), 1) for v in np.mean(after, axis=0)] if after else None,
+        **positions_at(trials, list(seconds)),
     }
 
 
@@ -72,7 +89,11 @@ def main() -> int:
     parser.add_argument("--x-range", type=float, nargs=2, default=(0.0, 100.0), metavar=("X0", "X1"))
     parser.add_argument("--y-range", type=float, nargs=2, default=(-50.0, 50.0), metavar=("Y0", "Y1"))
     parser.add_argument("--versus", type=Path, help="a second result on the same trials: cross-tabulate outcomes")
+    parser.add_argument("--positions-at", type=float, nargs="+", default=[], metavar="T",
+                        help="also the robots' mean position and distance to the source T s after the start")
     args = parser.parse_args()
+    if any(not (0 <= t < 1e6) for t in args.positions_at):
+        parser.error(f"--positions-at {args.positions_at}: times must be seconds in [0, 1e6)")
     if args.versus is not None:
         if len(args.files) != 1:
             parser.error("--versus compares one file with one other")
@@ -85,7 +106,7 @@ def main() -> int:
             print(f"{a} | {b} | {n} | {undetected}")
     for path in args.files:
         try:
-            summary = summarise(json.loads(path.read_text()), args.x_range, args.y_range)
+            summary = summarise(json.loads(path.read_text()), args.x_range, args.y_range, args.positions_at)
         except (OSError, ValueError, KeyError) as exc:
             parser.error(f"{path}: {exc}")
         print(path)

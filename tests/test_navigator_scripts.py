@@ -89,6 +89,13 @@ def test_trial_outcomes_counts_exits_by_wall_and_the_time_after_first_detection(
     assert "outcomes: {'found': 1, 'left_area': 1, 'timeout': 1}" in proc.stdout
     assert "never detected: 1" in proc.stdout and "exits by wall: {'x = 0': 1}" in proc.stdout
     assert "[2.0, 5.0, 3.0]" in proc.stdout  # detected at (13, 4): 5 m from the source, 3 s before reaching it
+    proc = run_script("trial_outcomes.py", str(path), "--positions-at", "1", "4")
+    assert proc.returncode == 0, proc.stderr
+    # At 1 s: (15, 8), (-0.5, 0) and (50, 0), the last two where they ended; distances 9.4, 10.5 and 40.
+    assert "1 s: mean x, y, distance to source (m): [21.5, 2.7, 20.0]" in proc.stdout
+    assert "4 s: mean x, y, distance to source (m): [20.2, 0.3, 17.3]" in proc.stdout
+    proc = run_script("trial_outcomes.py", str(path), "--positions-at", "-3")
+    assert proc.returncode != 0 and "Traceback" not in proc.stderr and "--positions-at [-3.0]" in proc.stderr
     bare = tmp_path / "bare.json"
     bare.write_text(json.dumps({"successes": 0, "episodes": 1, "trials": [{**never, "trajectory": None}]}))
     proc = run_script("trial_outcomes.py", str(bare))

@@ -203,3 +203,31 @@ def test_a_gated_residual_records_its_gate_and_evaluation_rebuilds_it(tmp_path):
     config = EvaluationConfig(zeta=2.0, episodes=1, seed=1, source=None, env_kwargs={"random_source": True})
     trial_env = make_env(config, policy)
     assert trial_env.unwrapped.residual_after_detection
+
+
+def test_near_the_walls_the_navigator_acts_alone_and_elsewhere_the_correction_counts():
+    kwargs = dict(ENV_KWARGS, zigzag_presearch=False)
+    gated = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_wall_margin=10.0, **kwargs)
+    plain = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **kwargs)
+    options = {"start": (94.0, -30.0), "heading": 0.0}  # 6 m from the downwind wall, heading for it
+    gated.reset(seed=3, options=options)
+    plain.reset(seed=3, options=options)
+    correction = np.full(1, 0.3, dtype=np.float32)
+    near, away = 0, 0
+    for _ in range(300):
+        wall = float(gated.unwrapped.task.wall_distance(np.array([0]))[0])
+        obs, reward, terminated, truncated, info = gated.step(correction)
+        plain_obs, plain_reward, *_ = plain.step(correction if wall > 10.0 else np.zeros(1, dtype=np.float32))
+        np.testing.assert_allclose(obs, plain_obs, atol=1e-6)
+        assert reward == plain_reward
+        near, away = near + (wall <= 10.0), away + (wall > 10.0)
+        if terminated or truncated:
+            break
+    assert near > 3 and away > 3  # both sides of the margin were exercised
+    venv = PlumeTrackingVecEnv(1, residual_to=BASE, residual_wall_margin=10.0, **kwargs)
+    assert venv.residual_wall_margin == 10.0
+    for bad in (-1.0, 50.0, float("nan")):
+        with pytest.raises(ValueError, match=r"residual_wall_margin=.* must be in \[0, 50\) m"):
+            gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_wall_margin=bad)
+    with pytest.raises(ValueError, match=r"residual_wall_margin > 0 needs residual_to"):
+        gym.make("sb3_plume/PlumeTracking-v0", residual_wall_margin=6.0)

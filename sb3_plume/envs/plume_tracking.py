@@ -112,6 +112,9 @@ class PlumeTrackingEnv(gym.Env):
     - ``residual_after_detection``: with ``residual_to``, the agent's correction counts only once odour has been
       detected in the episode; before that the navigator searches for the plume alone (the agent's action is
       ignored), so RL changes the tracking and not the search that must find narrow and wide plumes alike
+    - ``residual_wall_margin``: with ``residual_to``, the agent's correction counts only farther than this (m) from
+      every wall; nearer, the navigator's own wall rules act alone (the agent's action is ignored), so a correction
+      cannot walk the robot out of the area where its navigator would turn back. 0 (default): everywhere
 
     ## Info
 
@@ -157,6 +160,7 @@ class PlumeTrackingEnv(gym.Env):
         teacher: dict[str, Any] | None = None,
         residual_to: dict[str, Any] | None = None,
         residual_after_detection: bool = False,
+        residual_wall_margin: float = 0.0,
         **task_kwargs: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -179,6 +183,12 @@ class PlumeTrackingEnv(gym.Env):
         if residual_after_detection and residual_to is None:
             raise ValueError("residual_after_detection=True needs residual_to (the navigator the agent corrects)")
         self.residual_after_detection = bool(residual_after_detection)
+        half_side = 0.5 * min(plume.x_range[1] - plume.x_range[0], plume.y_range[1] - plume.y_range[0])
+        if not (math.isfinite(residual_wall_margin) and 0.0 <= residual_wall_margin < half_side):
+            raise ValueError(f"residual_wall_margin={residual_wall_margin!r} must be in [0, {half_side:g}) m")
+        if residual_wall_margin > 0 and residual_to is None:
+            raise ValueError("residual_wall_margin > 0 needs residual_to (the navigator the agent corrects)")
+        self.residual_wall_margin = float(residual_wall_margin)
         self._base_action = np.zeros(1, dtype=np.float32)  # the navigator's action in the current state
         self.render_mode = render_mode
         v, w = task.speed, task.wind_obs_max
@@ -226,7 +236,7 @@ class PlumeTrackingEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         action = np.asarray(action, dtype=np.float32)
         if self.residual_base is not None:
-            gate = residual_gates(self.task, self._ids, self.residual_after_detection)
+            gate = residual_gates(self.task, self._ids, self.residual_after_detection, self.residual_wall_margin)
             action = np.clip(gate * action.reshape(1) + self._base_action, -1.0, 1.0)
         reward, terminated, truncated, found = self.task.step(action, self._ids)
         if terminated[0] or truncated[0]:

@@ -52,9 +52,9 @@ DELTA_ENCODINGS = ("linear", "log")
 #: the same at test time, so they travel with the model (``observation_env_kwargs``).
 #: ``residual_to`` adds the base navigator's action to the observation and to what the agent's action means;
 #: ``zigzag_presearch`` False (set in training) makes the agent act from the start, searching for the plume itself;
-#: ``residual_after_detection`` leaves that search to the base navigator alone.
+#: ``residual_after_detection`` leaves that search to the base navigator alone, ``residual_wall_margin`` the walls.
 OBSERVATION_KEYWORDS = ("observe_position", "observe_wind_spread", "delta_max", "delta_encoding", "wind_obs_max",
-                        "residual_to", "zigzag_presearch", "residual_after_detection")
+                        "residual_to", "zigzag_presearch", "residual_after_detection", "residual_wall_margin")
 
 
 def observation_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:
@@ -536,6 +536,12 @@ class PlumeTask:
         return (self.x[ids] >= x0) & (self.x[ids] <= x1) & (self.y[ids] >= y0) & (self.y[ids] <= y1)
 
     # ------------------------------------------------------------------ what the robot senses
+    def wall_distance(self, ids: np.ndarray) -> np.ndarray:
+        """Distance (m) of robots ``ids`` to the nearest wall of the area (negative outside it)."""
+        (x0, x1), (y0, y1) = self.plume_config.x_range, self.plume_config.y_range
+        x, y = self.x[ids], self.y[ids]
+        return np.minimum(np.minimum(x - x0, x1 - x), np.minimum(y - y0, y1 - y))
+
     def time_since_detection(self, ids: np.ndarray) -> np.ndarray:
         """delta (s): time since the last detection, +inf before the first one."""
         delta = self.time[ids] - self.last_detection[ids]
@@ -573,7 +579,7 @@ class PlumeTask:
         half_w, half_h = 0.5 * (x1 - x0), 0.5 * (y1 - y0)
         x, y = self.x[i], self.y[i]
         source = self.sim.source[i]
-        wall = min(x - x0, x1 - x, y - y0, y1 - y) / min(half_w, half_h)
+        wall = float(self.wall_distance(np.array([i]))[0]) / min(half_w, half_h)
         limit = self.task.max_episode_seconds
         return np.array([(source[0] - x) / half_w, (source[1] - y) / half_h,
                          np.clip((x - 0.5 * (x0 + x1)) / half_w, -1.0, 1.0),

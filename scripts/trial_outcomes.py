@@ -39,9 +39,9 @@ def positions_at(trials: list[dict], seconds: list[float]) -> dict[str, list[flo
     """Per time T (s): the robots' mean (x, y) and mean distance to the source T s after the start (the last point of a
     trial that ended sooner); one trajectory point per 1-s step."""
     out = {}
+    sources = np.array([t["source"] for t in trials])
     for t_s in seconds:
         points = np.array([t["trajectory"][min(int(round(t_s)), len(t["trajectory"]) - 1)] for t in trials])
-        sources = np.array([t["source"] for t in trials])
         x, y = points.mean(axis=0)
         distance = np.hypot(*(points - sources).T).mean()
         out[f"{t_s:g} s: mean x, y, distance to source (m)"] = [round(float(v), 1) for v in (x, y, distance)]

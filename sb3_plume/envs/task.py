@@ -536,8 +536,9 @@ class PlumeTask:
         return (self.x[ids] >= x0) & (self.x[ids] <= x1) & (self.y[ids] >= y0) & (self.y[ids] <= y1)
 
     # ------------------------------------------------------------------ what the robot senses
-    def wall_distance(self, ids: np.ndarray) -> np.ndarray:
-        """Distance (m) of robots ``ids`` to the nearest wall of the area (negative outside it)."""
+    def wall_distance(self, ids: np.ndarray | int) -> np.ndarray:
+        """Distance (m) of robots ``ids`` (an array, or one index for a scalar) to the nearest wall of the area
+        (negative outside it)."""
         (x0, x1), (y0, y1) = self.plume_config.x_range, self.plume_config.y_range
         x, y = self.x[ids], self.y[ids]
         return np.minimum(np.minimum(x - x0, x1 - x), np.minimum(y - y0, y1 - y))
@@ -579,7 +580,7 @@ class PlumeTask:
         half_w, half_h = 0.5 * (x1 - x0), 0.5 * (y1 - y0)
         x, y = self.x[i], self.y[i]
         source = self.sim.source[i]
-        wall = float(self.wall_distance(np.array([i]))[0]) / min(half_w, half_h)
+        wall = float(self.wall_distance(i)) / min(half_w, half_h)  # an index, not an array: once per step
         limit = self.task.max_episode_seconds
         return np.array([(source[0] - x) / half_w, (source[1] - y) / half_h,
                          np.clip((x - 0.5 * (x0 + x1)) / half_w, -1.0, 1.0),

@@ -231,3 +231,34 @@ def test_near_the_walls_the_navigator_acts_alone_and_elsewhere_the_correction_co
             gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_wall_margin=bad)
     with pytest.raises(ValueError, match=r"residual_wall_margin > 0 needs residual_to"):
         gym.make("sb3_plume/PlumeTracking-v0", residual_wall_margin=6.0)
+
+
+@pytest.mark.parametrize("delay", [10.0, 100.0])  # the clock opens the gate first / the first detection does
+def test_in_its_first_seconds_before_a_detection_the_navigator_searches_alone(delay):
+    kwargs = dict(ENV_KWARGS, zigzag_presearch=False)
+    gated = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_delay=delay, **kwargs)
+    plain = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **kwargs)
+    _, info = gated.reset(seed=3)  # a trial that finds the plume after 32 steps
+    plain.reset(seed=3)
+    correction = np.full(1, 0.7, dtype=np.float32)
+    alone, corrected = 0, 0
+    for _ in range(600):
+        counts = np.isfinite(info["time_since_detection"]) or info["time"] >= delay
+        obs, reward, terminated, truncated, info = gated.step(correction)
+        plain_obs, plain_reward, *_ = plain.step(correction if counts else np.zeros(1, dtype=np.float32))
+        np.testing.assert_allclose(obs, plain_obs, atol=1e-6)
+        assert reward == plain_reward
+        alone, corrected = alone + (not counts), corrected + counts
+        if terminated or truncated:
+            break
+    assert alone > 3 and corrected > 3  # both phases were exercised
+    venv = PlumeTrackingVecEnv(1, residual_to=BASE, residual_delay=delay, **kwargs)
+    assert venv.residual_delay == delay
+
+
+def test_a_delay_out_of_range_or_without_a_navigator_is_a_clear_error():
+    for bad in (-1.0, 121.0, float("inf")):
+        with pytest.raises(ValueError, match=r"residual_delay=.* must be in \[0, 120\] s"):
+            gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_delay=bad, **ENV_KWARGS)
+    with pytest.raises(ValueError, match=r"residual_delay > 0 needs residual_to"):
+        gym.make("sb3_plume/PlumeTracking-v0", residual_delay=6.0)

@@ -115,6 +115,10 @@ class PlumeTrackingEnv(gym.Env):
     - ``residual_wall_margin``: with ``residual_to``, the agent's correction counts only farther than this (m) from
       every wall; nearer, the navigator's own wall rules act alone (the agent's action is ignored), so a correction
       cannot walk the robot out of the area where its navigator would turn back. 0 (default): everywhere
+    - ``residual_delay``: with ``residual_to``, the agent's correction counts only from this many seconds after the
+      start, or from the episode's first detection if that comes sooner; before, the navigator searches alone (its
+      first zigzag leg runs upwind, where the plume lies from a start downwind of the source). 0 (default): from
+      the start
 
     ## Info
 
@@ -161,6 +165,7 @@ class PlumeTrackingEnv(gym.Env):
         residual_to: dict[str, Any] | None = None,
         residual_after_detection: bool = False,
         residual_wall_margin: float = 0.0,
+        residual_delay: float = 0.0,
         **task_kwargs: Any,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -189,6 +194,12 @@ class PlumeTrackingEnv(gym.Env):
         if residual_wall_margin > 0 and residual_to is None:
             raise ValueError("residual_wall_margin > 0 needs residual_to (the navigator the agent corrects)")
         self.residual_wall_margin = float(residual_wall_margin)
+        if not (math.isfinite(residual_delay) and 0.0 <= residual_delay <= task.max_episode_seconds):
+            raise ValueError(f"residual_delay={residual_delay!r} must be in [0, {task.max_episode_seconds:g}] s "
+                             f"(max_episode_seconds)")
+        if residual_delay > 0 and residual_to is None:
+            raise ValueError("residual_delay > 0 needs residual_to (the navigator the agent corrects)")
+        self.residual_delay = float(residual_delay)
         self._base_action = np.zeros(1, dtype=np.float32)  # the navigator's action in the current state
         self.render_mode = render_mode
         v, w = task.speed, task.wind_obs_max
@@ -236,7 +247,8 @@ class PlumeTrackingEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         action = np.asarray(action, dtype=np.float32)
         if self.residual_base is not None:
-            gate = residual_gates(self.task, self._ids, self.residual_after_detection, self.residual_wall_margin)
+            gate = residual_gates(self.task, self._ids, self.residual_after_detection, self.residual_wall_margin,
+                                  self.residual_delay)
             action = np.clip(gate * action.reshape(1) + self._base_action, -1.0, 1.0)
         reward, terminated, truncated, found = self.task.step(action, self._ids)
         if terminated[0] or truncated[0]:

@@ -52,9 +52,11 @@ DELTA_ENCODINGS = ("linear", "log")
 #: the same at test time, so they travel with the model (``observation_env_kwargs``).
 #: ``residual_to`` adds the base navigator's action to the observation and to what the agent's action means;
 #: ``zigzag_presearch`` False (set in training) makes the agent act from the start, searching for the plume itself;
-#: ``residual_after_detection`` leaves that search to the base navigator alone, ``residual_wall_margin`` the walls.
+#: ``residual_after_detection`` leaves that search to the base navigator alone, ``residual_wall_margin`` the walls,
+#: ``residual_delay`` its first seconds.
 OBSERVATION_KEYWORDS = ("observe_position", "observe_wind_spread", "delta_max", "delta_encoding", "wind_obs_max",
-                        "residual_to", "zigzag_presearch", "residual_after_detection", "residual_wall_margin")
+                        "residual_to", "zigzag_presearch", "residual_after_detection", "residual_wall_margin",
+                        "residual_delay")
 
 
 def observation_env_kwargs(env_kwargs: dict[str, Any]) -> dict[str, Any]:

@@ -43,13 +43,16 @@ def check_teacher(teacher: Any) -> dict[str, Any]:
     return {"method": str(teacher["method"]), "kwargs": dict(kwargs)}
 
 
-def residual_gates(task: Any, ids: np.ndarray, after_detection: bool, wall_margin: float = 0.0) -> np.ndarray:
+def residual_gates(task: Any, ids: np.ndarray, after_detection: bool, wall_margin: float = 0.0,
+                   delay: float = 0.0) -> np.ndarray:
     """Per robot of ``ids`` (a :class:`~sb3_plume.envs.task.PlumeTask`'s), 1.0 where a residual agent's correction
     counts in the current state and 0.0 where its base navigator acts alone: before the episode's first detection
-    when ``after_detection``, and within ``wall_margin`` m of a wall."""
+    when ``after_detection``; before it and in the first ``delay`` s of the episode; within ``wall_margin`` m of a
+    wall."""
     gates = np.ones(len(ids), dtype=np.float32)
-    if after_detection:
-        gates *= np.isfinite(task.time_since_detection(ids))
+    if after_detection or delay > 0:
+        detected = np.isfinite(task.time_since_detection(ids))
+        gates *= detected if after_detection else detected | (task.time[ids] >= delay - 1e-9)
     if wall_margin > 0:
         gates *= task.wall_distance(ids) > wall_margin
     return gates

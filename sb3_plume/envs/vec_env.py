@@ -52,6 +52,7 @@ class PlumeTrackingVecEnv(VecEnv):
         self._base_actions = np.zeros((int(n_envs), 1), dtype=np.float32)  # each base navigator's current action
         self.residual_after_detection = template.residual_after_detection
         self.residual_wall_margin = template.residual_wall_margin
+        self.residual_delay = template.residual_delay
         self._rngs = [np.random.default_rng() for _ in range(int(n_envs))]
         self._actions = np.zeros((int(n_envs), 1), dtype=np.float32)
         self._all = np.arange(int(n_envs))
@@ -79,7 +80,7 @@ class PlumeTrackingVecEnv(VecEnv):
         self._actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, 1)
         if self.residual_base is not None:
             gates = residual_gates(self.task, self._all, self.residual_after_detection,
-                                   self.residual_wall_margin)[:, None]
+                                   self.residual_wall_margin, self.residual_delay)[:, None]
             self._actions = np.clip(gates * self._actions + self._base_actions, -1.0, 1.0)
 
     def step_wait(self) -> VecEnvStepReturn:

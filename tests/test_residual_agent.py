@@ -144,27 +144,32 @@ def test_a_residual_trained_without_the_presearch_is_its_navigator_from_the_star
     assert (record.outcome, record.search_time) == (reference.outcome, reference.search_time)
 
 
+def assert_gated(gated, plain, correction: float, counts, steps: int, **reset) -> None:
+    """Step ``gated`` with a constant ``correction`` and ``plain`` (the same residual, ungated) with it where
+    ``counts(info, env)`` says the gate is open and 0 elsewhere: the two must move alike, and both sides of the
+    gate must be exercised."""
+    _, info = gated.reset(seed=3, **reset)  # seed 3: a trial that finds the plume after 32 steps
+    plain.reset(seed=3, **reset)
+    action = np.full(1, correction, dtype=np.float32)
+    alone, corrected = 0, 0
+    for _ in range(steps):
+        # Read before the step: the gate acts on the state the action is taken in.
+        open_gate = bool(counts(info, gated.unwrapped))
+        obs, reward, terminated, truncated, info = gated.step(action)
+        plain_obs, plain_reward, *_ = plain.step(action if open_gate else np.zeros(1, dtype=np.float32))
+        np.testing.assert_allclose(obs, plain_obs, atol=1e-6)
+        assert reward == plain_reward
+        alone, corrected = alone + (not open_gate), corrected + open_gate
+        if terminated or truncated:
+            break
+    assert alone > 3 and corrected > 3
+
+
 def test_after_detection_the_correction_counts_and_before_it_the_navigator_searches_alone():
     kwargs = dict(ENV_KWARGS, zigzag_presearch=False)
     gated = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_after_detection=True, **kwargs)
     plain = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **kwargs)
-    obs, info = gated.reset(seed=3)  # a trial that finds the plume after 32 steps
-    plain_obs, _ = plain.reset(seed=3)
-    assert not np.isfinite(info["time_since_detection"])  # the robot starts outside the plume
-    correction = np.full(1, 0.7, dtype=np.float32)
-    searching, tracking = 0, 0
-    for _ in range(600):
-        detected = np.isfinite(info["time_since_detection"])
-        # Before the first detection the gated agent's correction is ignored: it moves as the plain residual
-        # that outputs 0; after it, as the plain residual given the same correction.
-        obs, reward, terminated, truncated, info = gated.step(correction)
-        plain_obs, plain_reward, *_ = plain.step(correction if detected else np.zeros(1, dtype=np.float32))
-        np.testing.assert_allclose(obs, plain_obs, atol=1e-6)
-        assert reward == plain_reward
-        searching, tracking = searching + (not detected), tracking + detected
-        if terminated or truncated:
-            break
-    assert searching > 3 and tracking > 3  # both phases were exercised
+    assert_gated(gated, plain, 0.7, lambda info, _: np.isfinite(info["time_since_detection"]), 600)
 
 
 def test_the_batched_env_gates_the_correction_as_the_single_env_does():
@@ -209,21 +214,9 @@ def test_near_the_walls_the_navigator_acts_alone_and_elsewhere_the_correction_co
     kwargs = dict(ENV_KWARGS, zigzag_presearch=False)
     gated = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_wall_margin=10.0, **kwargs)
     plain = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **kwargs)
-    options = {"start": (94.0, -30.0), "heading": 0.0}  # 6 m from the downwind wall, heading for it
-    gated.reset(seed=3, options=options)
-    plain.reset(seed=3, options=options)
-    correction = np.full(1, 0.3, dtype=np.float32)
-    near, away = 0, 0
-    for _ in range(300):
-        wall = float(gated.unwrapped.task.wall_distance(np.array([0]))[0])
-        obs, reward, terminated, truncated, info = gated.step(correction)
-        plain_obs, plain_reward, *_ = plain.step(correction if wall > 10.0 else np.zeros(1, dtype=np.float32))
-        np.testing.assert_allclose(obs, plain_obs, atol=1e-6)
-        assert reward == plain_reward
-        near, away = near + (wall <= 10.0), away + (wall > 10.0)
-        if terminated or truncated:
-            break
-    assert near > 3 and away > 3  # both sides of the margin were exercised
+    away = lambda _, env: float(env.task.wall_distance(np.array([0]))[0]) > 10.0  # noqa: E731
+    # 6 m from the downwind wall, heading for it.
+    assert_gated(gated, plain, 0.3, away, 300, options={"start": (94.0, -30.0), "heading": 0.0})
     venv = PlumeTrackingVecEnv(1, residual_to=BASE, residual_wall_margin=10.0, **kwargs)
     assert venv.residual_wall_margin == 10.0
     for bad in (-1.0, 50.0, float("nan")):
@@ -238,20 +231,8 @@ def test_in_its_first_seconds_before_a_detection_the_navigator_searches_alone(de
     kwargs = dict(ENV_KWARGS, zigzag_presearch=False)
     gated = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_delay=delay, **kwargs)
     plain = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **kwargs)
-    _, info = gated.reset(seed=3)  # a trial that finds the plume after 32 steps
-    plain.reset(seed=3)
-    correction = np.full(1, 0.7, dtype=np.float32)
-    alone, corrected = 0, 0
-    for _ in range(600):
-        counts = np.isfinite(info["time_since_detection"]) or info["time"] >= delay
-        obs, reward, terminated, truncated, info = gated.step(correction)
-        plain_obs, plain_reward, *_ = plain.step(correction if counts else np.zeros(1, dtype=np.float32))
-        np.testing.assert_allclose(obs, plain_obs, atol=1e-6)
-        assert reward == plain_reward
-        alone, corrected = alone + (not counts), corrected + counts
-        if terminated or truncated:
-            break
-    assert alone > 3 and corrected > 3  # both phases were exercised
+    assert_gated(gated, plain, 0.7, lambda info, _: np.isfinite(info["time_since_detection"]) or info["time"] >= delay,
+                 600)
     venv = PlumeTrackingVecEnv(1, residual_to=BASE, residual_delay=delay, **kwargs)
     assert venv.residual_delay == delay
 

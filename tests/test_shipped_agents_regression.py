@@ -1,11 +1,16 @@
 """Each shipped agent keeps its behaviour: ten seeded Table-protocol trials per turbulence, pinned.
 
 The pins were measured with the weights and env of this commit. The success count must not fall, and the mean
-search time stays within 10 % (trajectories move a little between CPUs: fp32 kernels differ, e.g. AVX2 vs AVX-512;
-a changed env or weights move it far more). A deliberate change of agent or env re-measures the pins.
+search time stays within 10 % or two standard errors of the measured mean, whichever is wider. Trajectories move
+between CPUs (fp32 kernels differ, e.g. AVX2 vs AVX-512 vs AMX), and in the turbulent plume a trajectory that has
+moved is a fresh draw: one trial more or less solved shifts a mean over 7-8 successes by up to a standard error
+(td3_plume at zeta 5: 7/10 in 123.0 s on an AMX Xeon, 8/10 in 154.8 s, std 89 s, on an AVX-512 EPYC). A changed
+env or weights move it far more. A deliberate change of agent or env re-measures the pins.
 """
 
 from __future__ import annotations
+
+import math
 
 import pytest
 
@@ -39,4 +44,7 @@ def test_shipped_agent_keeps_its_table_behaviour(name, method, zeta):
     result = evaluate(PolicySpec(method, model_path=f"pretrained:{name}"), config, method=method)
     assert result.successes >= successes, f"{name} at zeta {zeta}: {result.successes}/10, pinned {successes}/10"
     if mean_time is not None:
-        assert result.mean_search_time == pytest.approx(mean_time, rel=0.10)
+        standard_error = result.std_search_time / math.sqrt(result.successes)
+        tolerance = max(0.10 * mean_time, 2.0 * standard_error)
+        assert result.mean_search_time == pytest.approx(mean_time, abs=tolerance), \
+            f"{name} at zeta {zeta}: {result.mean_search_time:.1f} s, pinned {mean_time} s +- {tolerance:.1f} s"

@@ -4,8 +4,8 @@ The pins were measured with the weights and env of this commit. The success coun
 search time stays within 10 % or two standard errors of the measured mean, whichever is wider. Trajectories move
 between CPUs (fp32 kernels differ, e.g. AVX2 vs AVX-512 vs AMX), and in the turbulent plume a trajectory that has
 moved is a fresh draw: one trial more or less solved shifts a mean over 7-8 successes by up to a standard error
-(td3_plume at zeta 5: 7/10 in 123.0 s on an AMX Xeon, 8/10 in 154.8 s, std 89 s, on an AVX-512 EPYC). A changed
-env or weights move it far more. A deliberate change of agent or env re-measures the pins.
+(td3_plume at zeta 5: pinned 7/10 in 123.0 s, as an AMX Xeon gives it; 8/10 in 154.8 s, std 89 s, on an AVX-512
+EPYC). A changed env or weights move it far more. A deliberate change of agent or env re-measures the pins.
 """
 
 from __future__ import annotations

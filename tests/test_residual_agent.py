@@ -214,7 +214,7 @@ def test_near_the_walls_the_navigator_acts_alone_and_elsewhere_the_correction_co
     kwargs = dict(ENV_KWARGS, zigzag_presearch=False)
     gated = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_wall_margin=10.0, **kwargs)
     plain = gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, **kwargs)
-    away = lambda _, env: float(env.task.wall_distance(np.array([0]))[0]) > 10.0  # noqa: E731
+    away = lambda _, env: float(env.task.wall_distance(0)) > 10.0  # noqa: E731
     # 6 m from the downwind wall, heading for it.
     assert_gated(gated, plain, 0.3, away, 300, options={"start": (94.0, -30.0), "heading": 0.0})
     venv = PlumeTrackingVecEnv(1, residual_to=BASE, residual_wall_margin=10.0, **kwargs)

@@ -222,7 +222,7 @@ def test_near_the_walls_the_navigator_acts_alone_and_elsewhere_the_correction_co
     for bad in (-1.0, 50.0, float("nan")):
         with pytest.raises(ValueError, match=r"residual_wall_margin=.* must be in \[0, 50\) m"):
             gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_wall_margin=bad)
-    with pytest.raises(ValueError, match=r"residual_wall_margin > 0 needs residual_to"):
+    with pytest.raises(ValueError, match=r"residual_wall_margin=\S+ needs residual_to"):
         gym.make("sb3_plume/PlumeTracking-v0", residual_wall_margin=6.0)
 
 
@@ -241,5 +241,5 @@ def test_a_delay_out_of_range_or_without_a_navigator_is_a_clear_error():
     for bad in (-1.0, 121.0, float("inf")):
         with pytest.raises(ValueError, match=r"residual_delay=.* must be in \[0, 120\] s"):
             gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_delay=bad, **ENV_KWARGS)
-    with pytest.raises(ValueError, match=r"residual_delay > 0 needs residual_to"):
+    with pytest.raises(ValueError, match=r"residual_delay=\S+ needs residual_to"):
         gym.make("sb3_plume/PlumeTracking-v0", residual_delay=6.0)

@@ -185,20 +185,20 @@ class PlumeTrackingEnv(gym.Env):
         self.teacher = None if teacher is None else TeacherLabels(1, teacher, plume.x_range, plume.y_range)
         self.residual_base = None if residual_to is None else TeacherLabels(1, residual_to, plume.x_range,
                                                                              plume.y_range)
-        if residual_after_detection and residual_to is None:
-            raise ValueError("residual_after_detection=True needs residual_to (the navigator the agent corrects)")
-        self.residual_after_detection = bool(residual_after_detection)
         half_side = 0.5 * min(plume.x_range[1] - plume.x_range[0], plume.y_range[1] - plume.y_range[0])
         if not (math.isfinite(residual_wall_margin) and 0.0 <= residual_wall_margin < half_side):
             raise ValueError(f"residual_wall_margin={residual_wall_margin!r} must be in [0, {half_side:g}) m")
-        if residual_wall_margin > 0 and residual_to is None:
-            raise ValueError("residual_wall_margin > 0 needs residual_to (the navigator the agent corrects)")
-        self.residual_wall_margin = float(residual_wall_margin)
         if not (math.isfinite(residual_delay) and 0.0 <= residual_delay <= task.max_episode_seconds):
             raise ValueError(f"residual_delay={residual_delay!r} must be in [0, {task.max_episode_seconds:g}] s "
                              f"(max_episode_seconds)")
-        if residual_delay > 0 and residual_to is None:
-            raise ValueError("residual_delay > 0 needs residual_to (the navigator the agent corrects)")
+        # Each gate says when the agent's correction counts, so without a navigator to correct it means nothing.
+        gates = {"residual_after_detection": residual_after_detection, "residual_wall_margin": residual_wall_margin,
+                 "residual_delay": residual_delay}
+        for name, value in gates.items():
+            if value and residual_to is None:
+                raise ValueError(f"{name}={value!r} needs residual_to (the navigator the agent corrects)")
+        self.residual_after_detection = bool(residual_after_detection)
+        self.residual_wall_margin = float(residual_wall_margin)
         self.residual_delay = float(residual_delay)
         self._base_action = np.zeros(1, dtype=np.float32)  # the navigator's action in the current state
         self.render_mode = render_mode

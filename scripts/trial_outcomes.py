@@ -6,7 +6,9 @@
 
 Per file: successes; the outcomes (found, timeout, left_area); the trials that never detected odour; which wall
 each exit crossed; and, over the successful trials, the mean time of the first detection, the straight-line
-distance (m) from the robot's position then to the source and the mean time (s) from then to the source. The
+distance (m) from the robot's position then to the source and the mean time (s) from then to the source; over the
+timeouts, the mean closest approach to the source and the mean distance at the end (m): a robot that came within a
+few metres and timed out lost the plume by the source, one that never came close lost it on the way. The
 files need their trajectories (do not pass ``--no-trajectories``). With ``--versus B.json`` (the same command
 with another method: the same trial seeds) it also counts the trials by (outcome in A, outcome in B). With
 ``--positions-at T...`` it adds the mean position (m) of the robots T s after their start and their mean distance
@@ -59,6 +61,8 @@ def summarise(result: dict, x_range, y_range, seconds: list[float] = ()) -> dict
             k = min(int(round(t["first_detection_time"])), len(path) - 1)  # one trajectory point per 1-s step
             distance = float(np.hypot(*(path[k] - np.asarray(t["source"]))))
             after.append((t["first_detection_time"], distance, t["search_time"] - t["first_detection_time"]))
+    timeouts = [np.hypot(*(np.asarray(t["trajectory"]) - np.asarray(t["source"])).T)
+                for t in trials if t["outcome"] == "timeout"]
     return {
         "successes": f"{result['successes']}/{result['episodes']}",
         "outcomes": dict(Counter(t["outcome"] for t in trials)),
@@ -67,6 +71,9 @@ def summarise(result: dict, x_range, y_range, seconds: list[float] = ()) -> dict
                                       for t in trials if t["outcome"] == "left_area")),
         "successes: mean first detection (s), distance then (m), time after (s)":
             [round(float(v), 1) for v in np.mean(after, axis=0)] if after else None,
+        "timeouts: mean closest approach, distance at the end (m)":
+            [round(float(np.mean([d.min() for d in timeouts])), 1), round(float(np.mean([d[-1] for d in timeouts])), 1)]
+            if timeouts else None,
         **positions_at(trials, list(seconds)),
     }
 

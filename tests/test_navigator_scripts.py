@@ -89,6 +89,12 @@ def test_trial_outcomes_counts_exits_by_wall_and_the_time_after_first_detection(
     assert "outcomes: {'found': 1, 'left_area': 1, 'timeout': 1}" in proc.stdout
     assert "never detected: 1" in proc.stdout and "exits by wall: {'x = 0': 1}" in proc.stdout
     assert "[2.0, 5.0, 3.0]" in proc.stdout  # detected at (13, 4): 5 m from the source, 3 s before reaching it
+    assert "timeouts: mean closest approach, distance at the end (m): [40.0, 40.0]" in proc.stdout
+    by_the_source = {**never, "first_detection_time": 1.0, "trajectory": [[20.0, 0.0], [12.0, 0.0], [18.0, 0.0]]}
+    path.write_text(json.dumps({"successes": 0, "episodes": 2, "trials": [never, by_the_source]}))
+    proc = run_script("trial_outcomes.py", str(path))
+    assert "timeouts: mean closest approach, distance at the end (m): [21.0, 24.0]" in proc.stdout  # (40+2, 40+8)/2
+    path.write_text(json.dumps({"successes": 1, "episodes": 3, "trials": [found, lost, never]}))
     proc = run_script("trial_outcomes.py", str(path), "--positions-at", "1", "4")
     assert proc.returncode == 0, proc.stderr
     # At 1 s: (15, 8), (-0.5, 0) and (50, 0), the last two where they ended; distances 9.4, 10.5 and 40.

@@ -8,7 +8,7 @@ episode's end, then replays training windows as the updates do (the config's win
 first critic's Q(o_t, s_t, h_t, a_t) with the scaled return of the rest of the episode, G_t, over the steps of
 episodes that ended in a terminal state. G_t is one sample of what Q estimates (the return of the noisy policy from
 that step), so even a perfect critic leaves the outcome's own noise; the correlation and the bias say whether the
-critic ranks and levels states as their outcomes do. Used in ``docs/experiments/imitation.md``.
+critic ranks and levels states as their outcomes do. Used in ``docs/experiments/rl_past_imitation.md``.
 """
 
 from __future__ import annotations

@@ -7,7 +7,7 @@
 The second run must start where the first ends (``--first-trial`` = the first's trials per cell, the same trial
 seed, cells and models); the joined file pairs with any other 600-trial run of the protocol in
 ``scripts/compare_validations.py``. A validation stopped half-way is thus completed later at the cost of the
-missing trials only. Used in ``docs/experiments/imitation.md``.
+missing trials only. Used in ``docs/experiments/rl_past_imitation.md``.
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ files need their trajectories (do not pass ``--no-trajectories``). With ``--vers
 with another method: the same trial seeds) it also counts the trials by (outcome in A, outcome in B). With
 ``--positions-at T...`` it adds the mean position (m) of the robots T s after their start and their mean distance
 (m) to the source then (a trial that ended before T counts where it ended): which way a search goes first. Used in
-``docs/experiments/imitation.md``.
+``docs/experiments/rl_past_imitation.md``.
 """
 
 from __future__ import annotations

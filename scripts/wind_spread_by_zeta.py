@@ -6,7 +6,7 @@ Rolls out the tuned surge-cast navigator (the residual agents' base) in the vali
 start and source, no pre-search) at each zeta and records the observed wind spread (rad) at 30, 60 and 120 s in the
 episodes that have not yet detected odour then. Prints, per time, the median spread per zeta and the probability that
 an episode at the lowest zeta reads a smaller spread than one at each other zeta (the area under the ROC curve: 0.5
-says nothing, 1 separates them). Used in ``docs/experiments/imitation.md``.
+says nothing, 1 separates them). Used in ``docs/experiments/rl_past_imitation.md``.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/imitation.md): RL fine-tuning of the imitation agent with a constant anchor of 0.4
+# Experiment (docs/experiments/rl_past_imitation.md): RL fine-tuning of the imitation agent with a constant anchor of 0.4
 # instead of 1.0 (experiments/rtd3_dagger_rl_constant_anchor.yml), everything else the same: does a looser anchor let
 # the privileged critic's gradient move the student further without the collapse of an anchor decaying to 0?
 sb3_plume/PlumeTracking-v0:

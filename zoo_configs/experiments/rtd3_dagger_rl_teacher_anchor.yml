@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/imitation.md): RL fine-tuning of the imitation agent anchored to its teacher's
+# Experiment (docs/experiments/rl_past_imitation.md): RL fine-tuning of the imitation agent anchored to its teacher's
 # actions instead of to the student: a surge-cast navigator rides along with every training robot and labels each
 # state it visits (DAgger's labels inside the RL loop, sb3_plume.envs.teacher_labels); the actor is pulled towards
 # those labels with the constant weight 1.0 of experiments/rtd3_dagger_rl_constant_anchor.yml, whose fine-tuned

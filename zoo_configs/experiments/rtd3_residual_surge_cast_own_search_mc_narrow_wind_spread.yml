@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/imitation.md): the two probes for a search that serves narrow and wide plumes
+# Experiment (docs/experiments/rl_past_imitation.md): the two probes for a search that serves narrow and wide plumes
 # together: experiments/rtd3_residual_surge_cast_own_search_mc_narrow.yml (40 % of the episodes at zeta = 2) with the
 # spread of the recent wind direction in the observation (observe_wind_spread), as in
 # experiments/rtd3_residual_surge_cast_own_search_mc_wind_spread.yml. Everything else as there.

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/imitation.md): experiments/rtd3_residual_surge_cast_own_search_mc.yml with the spread
+# Experiment (docs/experiments/rl_past_imitation.md): experiments/rtd3_residual_surge_cast_own_search_mc.yml with the spread
 # of the recent wind direction in the observation (observe_wind_spread). That recipe's agents search for the plume
 # better than their navigator at zeta = 5-6 and worse at zeta = 2, with nothing before a first detection to tell
 # the two apart but the wind; the spread does, in most episodes within a minute

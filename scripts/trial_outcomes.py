@@ -3,6 +3,7 @@
     python scripts/trial_outcomes.py RESULT.json [RESULT.json ...] [--x-range 0 100] [--y-range -50 50]
     python scripts/trial_outcomes.py A.json --versus B.json   # the same trials of two methods, side by side
     python scripts/trial_outcomes.py A.json --positions-at 10 20 30 40   # where the robots are in the first 40 s
+    python scripts/trial_outcomes.py A.json --failures   # each failed trial: where it came closest, how far upwind
 
 Per file: successes; the outcomes (found, timeout, left_area); the trials that never detected odour; which wall
 each exit crossed; and, over the successful trials, the mean time of the first detection, the straight-line
@@ -12,7 +13,10 @@ few metres and timed out lost the plume by the source, one that never came close
 files need their trajectories (do not pass ``--no-trajectories``). With ``--versus B.json`` (the same command
 with another method: the same trial seeds) it also counts the trials by (outcome in A, outcome in B). With
 ``--positions-at T...`` it adds the mean position (m) of the robots T s after their start and their mean distance
-(m) to the source then (a trial that ended before T counts where it ended): which way a search goes first. Used in
+(m) to the source then (a trial that ended before T counts where it ended): which way a search goes first. With
+``--failures`` it lists every failed trial: its outcome, first detection (s), closest approach to the source (m),
+where and when, the smallest x reached after it (how far upwind it went on, with the wind along +x) and where it
+ended. Used in
 ``docs/experiments/rl_past_imitation.md``.
 """
 
@@ -78,6 +82,23 @@ def summarise(result: dict, x_range, y_range, seconds: list[float] = ()) -> dict
     }
 
 
+def failures(result: dict) -> list[str]:
+    """One line per failed trial: outcome, first detection, closest approach (distance, position, time), the smallest x
+    reached after it and the end position (one trajectory point per 1-s step)."""
+    lines = []
+    for t in result["trials"]:
+        if t["success"]:
+            continue
+        path = np.asarray(t["trajectory"], dtype=float)
+        distance = np.hypot(*(path - np.asarray(t["source"])).T)
+        k = int(distance.argmin())
+        detection = "never" if t["first_detection_time"] is None else f"{t['first_detection_time']:g} s"
+        lines.append(f"{t['outcome']}, detected {detection}: closest {distance[k]:.1f} m at ({path[k, 0]:.0f}, "
+                     f"{path[k, 1]:.0f}) after {k} s, then x down to {path[k:, 0].min():.0f}; "
+                     f"ended at ({path[-1, 0]:.0f}, {path[-1, 1]:.0f})")
+    return lines
+
+
 def versus(a: dict, b: dict) -> dict[tuple[str, str], tuple[int, int]]:
     """(outcome in ``a``, outcome in ``b``) -> (trials, of them the trials in which ``a`` never detected odour); the
     two results must hold the same trial seeds."""
@@ -98,6 +119,7 @@ def main() -> int:
     parser.add_argument("--versus", type=Path, help="a second result on the same trials: cross-tabulate outcomes")
     parser.add_argument("--positions-at", type=float, nargs="+", default=[], metavar="T",
                         help="also the robots' mean position and distance to the source T s after the start")
+    parser.add_argument("--failures", action="store_true", help="also list every failed trial (see above)")
     args = parser.parse_args()
     if any(not (0 <= t < 1e6) for t in args.positions_at):
         parser.error(f"--positions-at {args.positions_at}: times must be seconds in [0, 1e6)")
@@ -119,6 +141,9 @@ def main() -> int:
         print(path)
         for key, value in summary.items():
             print(f"  {key}: {value}")
+        if args.failures:
+            for line in failures(json.loads(path.read_text())):
+                print(f"    {line}")
     return 0
 
 

@@ -94,6 +94,10 @@ def test_trial_outcomes_counts_exits_by_wall_and_the_time_after_first_detection(
     path.write_text(json.dumps({"successes": 0, "episodes": 2, "trials": [never, by_the_source]}))
     proc = run_script("trial_outcomes.py", str(path))
     assert "timeouts: mean closest approach, distance at the end (m): [21.0, 24.0]" in proc.stdout  # (40+2, 40+8)/2
+    proc = run_script("trial_outcomes.py", str(path), "--failures")
+    assert ("timeout, detected 1 s: closest 2.0 m at (12, 0) after 1 s, then x down to 12; ended at (18, 0)"
+            in proc.stdout)  # passed the source by 2 m and went back downwind
+    assert "timeout, detected never: closest 40.0 m at (50, 0) after 0 s" in proc.stdout
     path.write_text(json.dumps({"successes": 1, "episodes": 3, "trials": [found, lost, never]}))
     proc = run_script("trial_outcomes.py", str(path), "--positions-at", "1", "4")
     assert proc.returncode == 0, proc.stderr

@@ -16,8 +16,7 @@ with another method: the same trial seeds) it also counts the trials by (outcome
 (m) to the source then (a trial that ended before T counts where it ended): which way a search goes first. With
 ``--failures`` it lists every failed trial: its outcome, first detection (s), closest approach to the source (m),
 where and when, the smallest x reached after it (how far upwind it went on, with the wind along +x) and where it
-ended. Used in
-``docs/experiments/rl_past_imitation.md``.
+ended. Used in ``docs/experiments/rl_past_imitation.md``.
 """
 
 from __future__ import annotations
@@ -54,6 +53,11 @@ def positions_at(trials: list[dict], seconds: list[float]) -> dict[str, list[flo
     return out
 
 
+def distances_to_source(trial: dict) -> np.ndarray:
+    """The robot's distance (m) to the source at every trajectory point (one per 1-s step)."""
+    return np.hypot(*(np.asarray(trial["trajectory"], dtype=float) - np.asarray(trial["source"])).T)
+
+
 def summarise(result: dict, x_range, y_range, seconds: list[float] = ()) -> dict:
     trials = result["trials"]
     if any(t.get("trajectory") is None for t in trials):
@@ -65,8 +69,7 @@ def summarise(result: dict, x_range, y_range, seconds: list[float] = ()) -> dict
             k = min(int(round(t["first_detection_time"])), len(path) - 1)  # one trajectory point per 1-s step
             distance = float(np.hypot(*(path[k] - np.asarray(t["source"]))))
             after.append((t["first_detection_time"], distance, t["search_time"] - t["first_detection_time"]))
-    timeouts = [np.hypot(*(np.asarray(t["trajectory"]) - np.asarray(t["source"])).T)
-                for t in trials if t["outcome"] == "timeout"]
+    timeouts = [distances_to_source(t) for t in trials if t["outcome"] == "timeout"]
     return {
         "successes": f"{result['successes']}/{result['episodes']}",
         "outcomes": dict(Counter(t["outcome"] for t in trials)),
@@ -89,8 +92,7 @@ def failures(result: dict) -> list[str]:
     for t in result["trials"]:
         if t["success"]:
             continue
-        path = np.asarray(t["trajectory"], dtype=float)
-        distance = np.hypot(*(path - np.asarray(t["source"])).T)
+        path, distance = np.asarray(t["trajectory"], dtype=float), distances_to_source(t)
         k = int(distance.argmin())
         detection = "never" if t["first_detection_time"] is None else f"{t['first_detection_time']:g} s"
         lines.append(f"{t['outcome']}, detected {detection}: closest {distance[k]:.1f} m at ({path[k, 0]:.0f}, "
@@ -135,14 +137,15 @@ def main() -> int:
             print(f"{a} | {b} | {n} | {undetected}")
     for path in args.files:
         try:
-            summary = summarise(json.loads(path.read_text()), args.x_range, args.y_range, args.positions_at)
+            result = json.loads(path.read_text())
+            summary = summarise(result, args.x_range, args.y_range, args.positions_at)
         except (OSError, ValueError, KeyError) as exc:
             parser.error(f"{path}: {exc}")
         print(path)
         for key, value in summary.items():
             print(f"  {key}: {value}")
         if args.failures:
-            for line in failures(json.loads(path.read_text())):
+            for line in failures(result):
                 print(f"    {line}")
     return 0
 

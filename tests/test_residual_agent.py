@@ -238,8 +238,11 @@ def test_in_its_first_seconds_before_a_detection_the_navigator_searches_alone(de
 
 
 def test_a_delay_out_of_range_or_without_a_navigator_is_a_clear_error():
-    for bad in (-1.0, 121.0, float("inf")):
-        with pytest.raises(ValueError, match=r"residual_delay=.* must be in \[0, 120\] s"):
+    for bad in (-1.0, float("inf"), float("nan")):
+        with pytest.raises(ValueError, match=r"residual_delay=.* must be a finite number of seconds >= 0"):
             gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_delay=bad, **ENV_KWARGS)
+    # Longer than the episode (a short evaluation of an agent trained with a delay) is not an error.
+    assert gym.make("sb3_plume/PlumeTracking-v0", residual_to=BASE, residual_delay=121.0,
+                    **ENV_KWARGS).unwrapped.residual_delay == 121.0
     with pytest.raises(ValueError, match=r"residual_delay=\S+ needs residual_to"):
         gym.make("sb3_plume/PlumeTracking-v0", residual_delay=6.0)

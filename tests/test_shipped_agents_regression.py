@@ -20,6 +20,8 @@ from sb3_plume.experiments.policies import PolicySpec
 
 #: (agent, method, zeta) -> (successes of 10, mean search time s, or None without successes).
 PINS: dict[tuple[str, str, float], tuple[int, float | None]] = {
+    ("rtd3_residual_plume", "rtd3", 2.0): (10, 86.6),
+    ("rtd3_residual_plume", "rtd3", 5.0): (10, 166.4),
     ("rtd3_plume", "rtd3", 2.0): (10, 82.7),
     ("rtd3_plume", "rtd3", 5.0): (8, 138.5),
     ("rtd3_dagger_plume", "dagger", 2.0): (10, 96.6),

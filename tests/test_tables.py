@@ -78,3 +78,24 @@ def test_keep_carries_earlier_rows_with_their_command_and_refuses_another_protoc
         done = subprocess.run([*bad, "--methods", "--keep", str(first_js), "--out", str(md), "--json", str(js)],
                               capture_output=True, text=True, timeout=300)
         assert done.returncode != 0 and message in done.stderr and "Traceback" not in done.stderr
+
+
+def test_the_shipped_residual_agent_is_labelled_and_shown_beside_the_end_to_end_agent(tmp_path):
+    """The default rtd3 agent acts on top of surge-cast: its row says so, and the paper's method (the end-to-end
+    RL agent) gets a row of its own, so that neither is read as the other."""
+    from sb3_plume import pretrained
+
+    md, js = tmp_path / "t.md", tmp_path / "t.json"
+    cmd = [sys.executable, "-m", "sb3_plume", "tables", "--methods", "rtd3", "--zetas", "2", "--episodes", "1",
+           "--workers", "1", "--out", str(md), "--json", str(js)]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    names = [line.split(" | ")[0] for line in md.read_text().splitlines() if line.startswith("| ")][1:]
+    assert names == ["| " + pretrained.LABELS["rtd3_residual_plume"], "| Recurrent TD3"]
+    assert "RL residual on surge-cast" in names[0]
+    # A model named on the command line is that model alone: no row is added beside it.
+    done = subprocess.run([*cmd[:-4], "--rtd3", "pretrained:rtd3_plume", "--out", str(md), "--json", str(js)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    names = [line.split(" | ")[0] for line in md.read_text().splitlines() if line.startswith("| ")][1:]
+    assert names == ["| Recurrent TD3"]

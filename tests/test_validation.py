@@ -77,3 +77,16 @@ def test_a_negative_first_trial_is_refused(tmp_path, capsys):
     code = main(["validate", NAVIGATOR, "--method", "surge-cast", "--first-trial", "-1", "--out",
                  str(tmp_path / "v.md")])
     assert code == 2 and "--first-trial -1: must be a trial number >= 0" in capsys.readouterr().err
+
+
+def test_a_joined_file_joined_again_names_every_command_that_made_its_trials():
+    def run(first_trial, episodes):
+        return {"command": f"validate --first-trial {first_trial}",
+                "protocol": {"zetas": [2.0], "wind_angles": [0.0], "episodes": episodes, "seed": 20000, "source": None,
+                             "first_trial": first_trial},
+                "models": [{"model": "M", "cells": {"zeta = 2": {"successes": 1, "episodes": episodes,
+                                                                 "mean_search_time": 100.0, "diverged": 0,
+                                                                 "outcomes": [1] + [0] * (episodes - 1)}}}]}
+    twice = join_validations(join_validations(run(0, 2), run(2, 2)), run(4, 3))
+    assert twice["commands"] == ["validate --first-trial 0", "validate --first-trial 2", "validate --first-trial 4"]
+    assert twice["models"][0]["cells"]["zeta = 2"]["outcomes"] == [1, 0, 1, 0, 1, 0, 0]

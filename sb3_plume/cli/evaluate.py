@@ -29,8 +29,8 @@ def add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
                              "actor taught by DAgger from surge-cast, no RL)")
     parser.add_argument("--model", default=None, metavar="PATH",
                         help=f"saved model (.zip), export directory or pretrained:NAME, for {', '.join(MODEL_METHODS)} "
-                             "(default: the shipped agent of the method: rtd3 -> pretrained:rtd3_plume, dagger -> "
-                             "pretrained:rtd3_dagger_plume, td3, rdpg)")
+                             "(default: the shipped agent of the method: rtd3 -> pretrained:rtd3_residual_plume, RL "
+                             "on top of surge-cast; dagger -> pretrained:rtd3_dagger_plume; td3, rdpg)")
     parser.add_argument("--zeta", type=float, default=2.0, help="turbulence (default 2)")
     parser.add_argument("--start", type=float, nargs=2, default=TABLE_START, metavar=("X", "Y"),
                         help="start position in m (default 80 -40)")

@@ -54,6 +54,7 @@ def run(args: argparse.Namespace) -> int:
     from sb3_plume import pretrained
     from sb3_plume.experiments.policies import MODEL_METHODS, PolicySpec
     from sb3_plume.experiments.tables import (
+        METHOD_NAMES,
         ExtraRow,
         check_kept_protocol,
         evaluate_extra_rows,
@@ -82,6 +83,11 @@ def run(args: argparse.Namespace) -> int:
         from sb3_plume.cli.dagger import SHIPPED_TEACHER_KWARGS
 
         extras.insert(0, ExtraRow(TEACHER_LABEL, "surge-cast", [SHIPPED_TEACHER_KWARGS]))
+    shipped_rtd3 = None if args.rtd3 else models.get("rtd3")
+    if shipped_rtd3 not in (None, pretrained.PREFIX + pretrained.END_TO_END_RTD3) \
+            and pretrained.END_TO_END_RTD3 in pretrained.available():
+        # The paper's method itself (end-to-end RL) is shown beside a shipped rtd3 agent that is not it.
+        extras.append(ExtraRow(METHOD_NAMES["rtd3"], "rtd3", [pretrained.PREFIX + pretrained.END_TO_END_RTD3]))
     for row in extras:
         for path in row.models:
             PolicySpec(row.method, model_path=path).validate()
@@ -90,6 +96,8 @@ def run(args: argparse.Namespace) -> int:
         if method not in MODEL_METHODS or method in models:
             PolicySpec(method, model_path=models.get(method)).validate()
     runs = regenerate_tables(models, tuple(args.methods), tuple(args.zetas), args.episodes, args.seed, args.workers)
+    for run in runs:  # a shipped agent that its method's name would misdescribe is named by its own label
+        run.label = pretrained.label(models.get(run.method, "")) or run.label
     if extras:
         extra_runs = evaluate_extra_rows(extras, tuple(args.zetas), args.episodes, args.seed, args.workers)
         # Each zeta's extra rows follow that zeta's method rows.

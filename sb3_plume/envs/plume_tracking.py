@@ -118,7 +118,7 @@ class PlumeTrackingEnv(gym.Env):
     - ``residual_delay``: with ``residual_to``, the agent's correction counts only from this many seconds after the
       start, or from the episode's first detection if that comes sooner; before, the navigator searches alone (its
       first zigzag leg runs upwind, where the plume lies from a start downwind of the source). 0 (default): from
-      the start
+      the start; longer than the episode: from the first detection only
 
     ## Info
 
@@ -188,9 +188,10 @@ class PlumeTrackingEnv(gym.Env):
         half_side = 0.5 * min(plume.x_range[1] - plume.x_range[0], plume.y_range[1] - plume.y_range[0])
         if not (math.isfinite(residual_wall_margin) and 0.0 <= residual_wall_margin < half_side):
             raise ValueError(f"residual_wall_margin={residual_wall_margin!r} must be in [0, {half_side:g}) m")
-        if not (math.isfinite(residual_delay) and 0.0 <= residual_delay <= task.max_episode_seconds):
-            raise ValueError(f"residual_delay={residual_delay!r} must be in [0, {task.max_episode_seconds:g}] s "
-                             f"(max_episode_seconds)")
+        # A delay past the episode's end is allowed: a shorter evaluation of an agent trained with the delay (its
+        # manifest's keywords) then opens the gate at the first detection only.
+        if not (math.isfinite(residual_delay) and residual_delay >= 0.0):
+            raise ValueError(f"residual_delay={residual_delay!r} must be a finite number of seconds >= 0")
         # Each gate says when the agent's correction counts, so without a navigator to correct it means nothing.
         gates = {"residual_after_detection": residual_after_detection, "residual_wall_margin": residual_wall_margin,
                  "residual_delay": residual_delay}

@@ -133,6 +133,11 @@ def format_cells(cells: dict[str, dict[str, Any]]) -> str:
                       + (f" ({c['diverged']} diverged)" if c["diverged"] else "") for c in cells.values())
 
 
+def _commands_of(record: dict[str, Any]) -> list[str]:
+    """The command(s) that made a validation record: a joined record carries the commands of its parts."""
+    return list(record["commands"]) if "commands" in record else [record.get("command")]
+
+
 def join_validations(first: dict[str, Any], rest: dict[str, Any]) -> dict[str, Any]:
     """One validation JSON from two runs of the same models and cells, ``rest`` run with ``--first-trial`` equal to
     ``first``'s trials per cell (the same trial seed): as if all trials had been run at once. A file without a
@@ -172,5 +177,5 @@ def join_validations(first: dict[str, Any], rest: dict[str, Any]) -> dict[str, A
     chosen = min(entries, key=lambda e: selection_score(e["cells"]))["model"]
     per_cell = next(iter(entries[0]["cells"].values()))["episodes"]
     joined = {**protocol, "first_trial": start, "episodes": per_cell}
-    return {"commands": [first.get("command"), rest.get("command")], "protocol": joined, "models": entries,
+    return {"commands": [*_commands_of(first), *_commands_of(rest)], "protocol": joined, "models": entries,
             "chosen": chosen}

@@ -83,11 +83,11 @@ def run(args: argparse.Namespace) -> int:
         from sb3_plume.cli.dagger import SHIPPED_TEACHER_KWARGS
 
         extras.insert(0, ExtraRow(TEACHER_LABEL, "surge-cast", [SHIPPED_TEACHER_KWARGS]))
+    end_to_end = pretrained.PREFIX + pretrained.END_TO_END_RTD3
     shipped_rtd3 = None if args.rtd3 else models.get("rtd3")
-    if shipped_rtd3 not in (None, pretrained.PREFIX + pretrained.END_TO_END_RTD3) \
-            and pretrained.END_TO_END_RTD3 in pretrained.available():
+    if shipped_rtd3 not in (None, end_to_end) and pretrained.END_TO_END_RTD3 in pretrained.available():
         # The paper's method itself (end-to-end RL) is shown beside a shipped rtd3 agent that is not it.
-        extras.append(ExtraRow(METHOD_NAMES["rtd3"], "rtd3", [pretrained.PREFIX + pretrained.END_TO_END_RTD3]))
+        extras.append(ExtraRow(METHOD_NAMES["rtd3"], "rtd3", [end_to_end]))
     for row in extras:
         for path in row.models:
             PolicySpec(row.method, model_path=path).validate()
@@ -96,8 +96,6 @@ def run(args: argparse.Namespace) -> int:
         if method not in MODEL_METHODS or method in models:
             PolicySpec(method, model_path=models.get(method)).validate()
     runs = regenerate_tables(models, tuple(args.methods), tuple(args.zetas), args.episodes, args.seed, args.workers)
-    for run in runs:  # a shipped agent that its method's name would misdescribe is named by its own label
-        run.label = pretrained.label(models.get(run.method, "")) or run.label
     if extras:
         extra_runs = evaluate_extra_rows(extras, tuple(args.zetas), args.episodes, args.seed, args.workers)
         # Each zeta's extra rows follow that zeta's method rows.

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from sb3_plume import pretrained
 from sb3_plume.experiments.aggregate import SeedStatistics, seed_statistics
 from sb3_plume.experiments.evaluation import EvaluationConfig, EvaluationResult, evaluate
 from sb3_plume.experiments.policies import MODEL_METHODS, NAVIGATOR_METHODS, PolicySpec, navigator_arguments
@@ -226,7 +227,9 @@ def regenerate_tables(
             spec = PolicySpec(method, model_path=models.get(method))
             config = EvaluationConfig(episodes=episodes, zeta=zeta, seed=seed, workers=workers, progress=progress,
                                       keep_trajectories=False)
-            runs.append(TableRun(method, zeta, evaluate(spec, config, method=method)))
+            # A shipped agent that its method's name would misdescribe is named by its own label.
+            runs.append(TableRun(method, zeta, evaluate(spec, config, method=method),
+                                 label=pretrained.label(models.get(method, ""))))
     return runs
 
 

@@ -246,3 +246,27 @@ def test_a_delay_out_of_range_or_without_a_navigator_is_a_clear_error():
                     **ENV_KWARGS).unwrapped.residual_delay == 121.0
     with pytest.raises(ValueError, match=r"residual_delay=\S+ needs residual_to"):
         gym.make("sb3_plume/PlumeTracking-v0", residual_delay=6.0)
+
+
+def test_the_shipped_residual_recipe_is_the_experiment_that_trained_the_shipped_agent():
+    """zoo_configs/rtd3_residual.yml is a copy (for the wheel) of the experiment config that the shipped agent's run
+    names; the two may differ only in comments and the curriculum's length (its first call's 6000 episodes)."""
+    import json
+    from pathlib import Path
+
+    import yaml
+
+    from sb3_plume import pretrained
+    from sb3_plume.experiments.settings import CONFIG_DIR
+
+    shipped = yaml.safe_load((CONFIG_DIR / "rtd3_residual.yml").read_text())
+    experiment = yaml.safe_load((CONFIG_DIR / "experiments" /
+                                 "rtd3_residual_surge_cast_own_search_mc_wind_spread_delay_shaping.yml").read_text())
+    assert shipped["sb3_plume/PlumeTracking-v0"]["curriculum"].pop("episodes") == [6000] * 4
+    experiment["sb3_plume/PlumeTracking-v0"]["curriculum"].pop("episodes")
+    assert shipped == experiment
+    # The shipped agent's env keywords (what evaluation rebuilds) are the recipe's.
+    manifest = json.loads((Path(pretrained.resolve("pretrained:rtd3_residual_plume")) / "manifest.json").read_text())
+    recipe = shipped["sb3_plume/PlumeTracking-v0"]["env_kwargs"]
+    assert manifest["observation_env_kwargs"] == {key: recipe[key] for key in manifest["observation_env_kwargs"]}
+    assert manifest["observation_env_kwargs"]["residual_to"]["method"] == "surge-cast"

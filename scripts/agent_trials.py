@@ -19,7 +19,6 @@ import platform
 import sys
 from pathlib import Path
 
-from sb3_plume import pretrained
 from sb3_plume.experiments.evaluation import EvaluationConfig, evaluate
 from sb3_plume.experiments.policies import PolicySpec
 

@@ -1,7 +1,7 @@
 """Time one DAgger fitting step (``fit_actor``) in fp32 and in bf16 autocast, on this machine's CPU.
 
 A script, not a test: ``python benchmarks/bench_dagger_fit.py``. One torch thread; the network of
-``zoo_configs/probes/rtd3_recipe_position_logdelta.yml`` (64 units, the shipped student's); batches of 32 random
+``zoo_configs/rtd3_dagger.yml`` (64 units, the shipped student's); batches of 32 random
 episodes of 300 steps (a DAgger round's typical padded length). The rows take turns, one block of steps each
 per round. ``autocast_dtype="auto"`` picks bf16 only where the CPU computes it natively (AMX or AVX-512-BF16):
 where torch emulates bf16 (e.g. an AVX2-only CPU) the bf16 row is several times slower than fp32, which is what
@@ -27,7 +27,7 @@ from sb3_plume.experiments.training import build_model, make_training_env, split
 from sb3_plume.imitation.dagger import RelabelledEpisode, fit_actor  # noqa: E402
 from sb3_plume.recurrent_td3.recurrent_td3 import native_bfloat16, resolve_autocast_dtype  # noqa: E402
 
-CONFIG = Path("zoo_configs/probes/rtd3_recipe_position_logdelta.yml")
+CONFIG = Path(__file__).resolve().parents[1] / "zoo_configs" / "rtd3_dagger.yml"
 
 
 def main() -> None:

@@ -1,5 +1,5 @@
-# RDPG's best pure-RL recipe: zoo_configs/rdpg_recipe.yml (RDPG with the Recurrent TD3 recipe's settings) with
-# the two changes of zoo_configs/rtd3_asymmetric.yml, so the two recurrent methods compare at equal settings:
+# RDPG's best pure-RL recipe: research/configs/rdpg_recipe.yml (RDPG with the Recurrent TD3 recipe's settings) with
+# the two changes of research/configs/rtd3_asymmetric.yml, so the two recurrent methods compare at equal settings:
 # - an asymmetric critic: the critic also reads the env's privileged state (info["privileged_state"], 7 values)
 #   beside its history LSTM; the actor reads the observation alone;
 # - a curriculum that keeps what it learnt: the replay buffer is kept across stages, later stages warm up with

@@ -1,5 +1,5 @@
 # Recurrent TD3 (Algorithm 1 of the paper) on the plume-tracking env, in rl-zoo3's format: the paper's
-# settings, run with the speed levers that docs/experiments/speed.md shows do not slow learning per episode
+# settings, run with the speed levers that research/findings/speed.md shows do not slow learning per episode
 # (batched collection at one update per episode, bf16 recurrent passes, training windows).
 # Read by `sb3_plume train --algo rtd3` (the curriculum) and by `python -m sb3_plume.zoo train --algo rtd3`
 # (one run at the zeta of env_kwargs). Units: one agent step = 1 s (the paper's T = 200 s is 200 steps).

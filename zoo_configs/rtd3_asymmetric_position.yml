@@ -1,4 +1,4 @@
-# RecurrentTD3's best pure-RL recipe (docs/experiments/rl_recipe.md): rtd3_asymmetric.yml (asymmetric critic and a
+# RecurrentTD3's best pure-RL recipe (research/findings/rl_recipe.md): rtd3_asymmetric.yml (asymmetric critic and a
 # curriculum that keeps what it learnt) with two changes, measured on three seeds of the whole curriculum and chosen
 # on the validation protocol:
 # - the robot's position in the observation, o = (vx, vy, ux, uy, delta, x, y), x and y scaled to [-1, 1] (the
@@ -7,7 +7,7 @@
 # - a random source per training episode (5 m inside the walls), so that the position cannot stand in for the odour.
 # The critics read the env's privileged state beside their history LSTM; the actor reads the observation alone, so
 # predict and exports never need it. The shipped pretrained:rtd3_plume was trained with it; `./scripts/quickstart.sh`
-# runs it. The same settings as zoo_configs/experiments/rtd3_asymmetric_position.yml, the file its recorded runs name.
+# runs it. The same settings as research/configs/rtd3_asymmetric_position.yml, the file its recorded runs name.
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

@@ -1,6 +1,6 @@
 # The student and task of the shipped imitation agent (pretrained:rtd3_dagger_plume, `sb3_plume dagger`):
 # RecurrentTD3's networks (64 LSTM units, shared critic LSTM) and the recipe's task settings, with two changes
-# to the observation (docs/experiments/imitation.md):
+# to the observation (research/findings/imitation.md):
 # - the robot's position, scaled to [-1, 1] (the paper's robot has a positioning sensor that its eq. 2 leaves
 #   out), so that a robot that lost the plume knows where the walls are; a random source per episode, so the
 #   position cannot stand in for the odour;

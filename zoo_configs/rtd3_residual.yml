@@ -5,7 +5,7 @@
 # correction is off within 6 m of a wall and in the first 60 s unless odour is detected sooner (the navigator's
 # first upwind leg is kept); a potential-based distance shaping pays progress toward the source at once without changing
 # the best policy. Training conditions are the validation protocol's: random sources, zeta in [2, 6], the mean wind
-# turned by up to 20 deg, 400-s episodes. Findings and ablations: docs/experiments/rl_past_imitation.md.
+# turned by up to 20 deg, 400-s episodes. Findings and ablations: research/findings/rl_past_imitation.md.
 # The shipped agent (seed 1 of 3, chosen on validation) was trained in two calls:
 #   sb3_plume train --config zoo_configs/rtd3_residual.yml --stage 1 --warmup-fraction 0.025 --seed 1 --output RUN
 #   sb3_plume train --config zoo_configs/rtd3_residual.yml --stage 1 --episodes 3000 --warmup-fraction 0.025 \

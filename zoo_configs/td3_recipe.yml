@@ -1,5 +1,5 @@
-# Memoryless TD3 with the settings of the RecurrentTD3 recipe (zoo_configs/rtd3_recipe.yml), so that the two
-# compare at equal budget (`scripts/train_recipe.sh` stage budgets, 8,500 episodes): the same reward
+# Memoryless TD3 with the settings of the RecurrentTD3 recipe (research/configs/rtd3_recipe.yml), so that the two
+# compare at equal budget (`research/scripts/train_recipe.sh` stage budgets, 8,500 episodes): the same reward
 # change, discount, exploration, batched collection and about 4 updates per collected episode, without the
 # memory branch. Read by `sb3_plume train --algo td3 --config zoo_configs/td3_recipe.yml` and by rl-zoo3.
 sb3_plume/PlumeTracking-v0:

@@ -1,8 +1,8 @@
-# sb3-contrib's RecurrentPPO with the RecurrentTD3 recipe's task settings (zoo_configs/rtd3_recipe.yml):
-# 64 LSTM units, detection reward 0.1 and gamma 0.95 (the circling optimum of docs/experiments/rl_recipe.md), 8 batched
+# sb3-contrib's RecurrentPPO with the RecurrentTD3 recipe's task settings (research/configs/rtd3_recipe.yml):
+# 64 LSTM units, detection reward 0.1 and gamma 0.95 (the circling optimum of research/findings/rl_recipe.md), 8 batched
 # envs; PPO's own settings are SB3's defaults except the rollout and epoch counts, sized so the recipe's
 # 8,500-episode curriculum trains in well under an hour here. Read by `sb3_plume train --algo ppo_lstm
-# --config zoo_configs/ppo_lstm_recipe.yml` and by rl-zoo3.
+# --config research/configs/ppo_lstm_recipe.yml` and by rl-zoo3.
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

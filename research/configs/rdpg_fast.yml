@@ -9,7 +9,7 @@ sb3_plume/PlumeTracking-v0:
   policy: MlpLstmPolicy
   # Fig. 3: branch 1 (current obs) and branch 2 (Linear -> LSTM over the history) of 128 units, concat,
   # one hidden layer of 128, output. Widths are not in the paper: 128 as in LSTM-TD3 / pomdp-baselines.
-  # Fast variant, as zoo_configs/rtd3_fast.yml: 64 units (RDPG has a single critic, so nothing to share).
+  # Fast variant, as research/configs/rtd3_fast.yml: 64 units (RDPG has a single critic, so nothing to share).
   policy_kwargs: "dict(net_arch=[64], features_dim=64, rnn_hidden_size=64)"
   env_kwargs:
     zeta: 2.0                  # stage 1; `sb3_plume train` sets 2, 3, 4, 5 per stage

@@ -1,7 +1,7 @@
-# RDPG with the Recurrent TD3 recipe's settings (zoo_configs/rtd3_recipe.yml), so the two compare at equal
+# RDPG with the Recurrent TD3 recipe's settings (research/configs/rtd3_recipe.yml), so the two compare at equal
 # settings: one critic, no target smoothing, an actor step after every critic step.
-# Same networks and task as zoo_configs/rtd3_fast.yml; the changes are named in the comments.
-# Read by `sb3_plume train --algo rdpg --config zoo_configs/rdpg_recipe.yml` and by rl-zoo3.
+# Same networks and task as research/configs/rtd3_fast.yml; the changes are named in the comments.
+# Read by `sb3_plume train --algo rdpg --config research/configs/rdpg_recipe.yml` and by rl-zoo3.
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

@@ -1,4 +1,4 @@
-# RecurrentTD3's pure-RL recipe with a privileged critic (docs/experiments/rl_recipe.md): rtd3_recipe.yml with two
+# RecurrentTD3's pure-RL recipe with a privileged critic (research/findings/rl_recipe.md): rtd3_recipe.yml with two
 # changes, each measured on three seeds of the whole curriculum and chosen on the validation protocol:
 # - an asymmetric critic: the twin critics also read the env's privileged state (info["privileged_state"]: the
 #   source relative to the robot, its position, the time left, zeta, the distance to the nearest wall; 7 values)
@@ -7,7 +7,7 @@
 #   policy instead of random actions, and draws a fifth of its episodes' zetas from the earlier stages.
 # Its seed 2 shipped as pretrained:rtd3_plume from 2026-12-18 to 2026-12-21; rtd3_asymmetric_position.yml (this recipe
 # with the robot's position observed and random sources) replaced it. The same settings as
-# zoo_configs/experiments/rtd3_recipe_keep_privileged.yml, the file its recorded runs name.
+# research/configs/rtd3_recipe_keep_privileged.yml, the file its recorded runs name.
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

@@ -1,5 +1,5 @@
-# Experiment (docs/experiments/rl_recipe.md): rtd3_asymmetric.yml (asymmetric critic + keeping curriculum) with the
-# two changes of the earlier best RL probe (experiments/rtd3_recipe_g099_mirror.yml), aimed at the shipped agent's
+# Experiment (research/findings/rl_recipe.md): rtd3_asymmetric.yml (asymmetric critic + keeping curriculum) with the
+# two changes of the earlier best RL probe (research/configs/rtd3_recipe_g099_mirror.yml), aimed at the shipped agent's
 # zeta = 2 failures (overshoots past the source that end at a wall): gamma 0.99, so that an exit 20-60 steps ahead
 # still weighs 55-82 % of its -100 (0.36-0.05 at 0.95), and mirror augmentation (every sampled window reflected
 # about the wind axis with probability 1/2; the privileged state's crosswind components change sign with it).

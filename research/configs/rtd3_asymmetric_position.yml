@@ -1,9 +1,9 @@
-# Experiment (docs/experiments/rl_recipe.md): rtd3_asymmetric.yml (asymmetric critic + keeping curriculum) with the
+# Experiment (research/findings/rl_recipe.md): rtd3_asymmetric.yml (asymmetric critic + keeping curriculum) with the
 # robot's position in the observation (scaled to [-1, 1]; the paper's robot has a positioning sensor that eq. 2
 # leaves out) and a random source per training episode (so that the position cannot stand in for the odour). Aimed
 # at the shipped agent's zeta = 2 failures (overshoots past the source that end at the upwind wall, which a robot
 # that does not know where it is cannot see coming) and at its weakness off the training source and wind. The
-# plain-critic version of this change (experiments/rtd3_recipe_position.yml) learned to drive to sources, not to
+# plain-critic version of this change (research/configs/rtd3_recipe_position.yml) learned to drive to sources, not to
 # track plumes; here the critic reads the source's position, so its values need not be learnt from the odour alone.
 # Three seeds measured; promoted as zoo_configs/rtd3_asymmetric_position.yml (the same settings), the shipped recipe.
 sb3_plume/PlumeTracking-v0:

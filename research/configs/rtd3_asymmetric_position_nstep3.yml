@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_recipe.md): the shipped recipe (rtd3_asymmetric_position.yml) with 3-step
+# Experiment (research/findings/rl_recipe.md): the shipped recipe (rtd3_asymmetric_position.yml) with 3-step
 # returns, the one stage-1 probe that led on every seed (71 % against 64 % of validation trials at zeta = 2, three
 # seeds). Aimed at the recipe's last zeta = 2 failures: an overshoot that ends 60-150 steps later at a wall is a
 # long way for one-step TD to carry the -100 back.

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/imitation.md): RL fine-tuning of a DAgger-taught actor (scripts/dagger_navigator.py).
+# Experiment (research/findings/imitation.md): RL fine-tuning of a DAgger-taught actor (research/scripts/dagger_navigator.py).
 # The recipe's settings, plus: the first 2000 updates train the critics only (the pretrained actor would
 # otherwise follow a fresh critic's noise), and the actor learns 10x slower than the critics.
 # Run one stage from the DAgger model: sb3_plume train --stage 4 --init-from runs/dagger/.../model.zip

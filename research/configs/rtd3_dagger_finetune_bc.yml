@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/imitation.md): RL fine-tuning of a DAgger-taught actor, anchored by cloning.
+# Experiment (research/findings/imitation.md): RL fine-tuning of a DAgger-taught actor, anchored by cloning.
 # rtd3_dagger_finetune.yml (critic-only warm-up, actor lr 10x lower) plus surge-cast's own episodes in every
 # stage's env as demonstrations, a quarter of every batch, with a behaviour-cloning term of weight 1.0 on them
 # (TD3+BC's normalised actor loss), so the actor stays near the navigator it was taught while the critic

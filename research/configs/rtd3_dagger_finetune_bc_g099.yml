@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/imitation.md): RL fine-tuning of a DAgger-taught actor, anchored by cloning, at gamma
+# Experiment (research/findings/imitation.md): RL fine-tuning of a DAgger-taught actor, anchored by cloning, at gamma
 # 0.99: rtd3_dagger_finetune_bc.yml with one change. At gamma 0.95 a timeout 100 steps away costs 100 * 0.95^100
 # = 0.6 now, so the critic barely tells a policy that loses the plume from one that keeps it; at 0.99, 37.
 # The base: rtd3_dagger_finetune.yml (critic-only warm-up, actor lr 10x lower) plus surge-cast's own episodes in every

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/imitation.md): rtd3_dagger_finetune_bc_g099.yml with the actor held back much longer:
+# Experiment (research/findings/imitation.md): rtd3_dagger_finetune_bc_g099.yml with the actor held back much longer:
 # 8000 critic-only updates (~2000 episodes) instead of 2000, then an actor learning rate of 3e-5 (0.03x) instead
 # of 1e-4, so the critic is trained far longer on the DAgger policy's data before the actor moves, and moves it
 # slowly. Run for 3000 episodes from the DAgger model (sb3_plume train --stage 4 --init-from ...).

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/imitation.md): a second stage of rtd3_dagger_finetune_slow.yml, from its models (actor,
+# Experiment (research/findings/imitation.md): a second stage of rtd3_dagger_finetune_slow.yml, from its models (actor,
 # critics and optimizer states via --init-from): the critic is already trained, so only 2000 critic-only updates
 # (~500 episodes, while the fresh replay buffer fills) before the actor moves again at 3e-5.
 sb3_plume/PlumeTracking-v0:

@@ -1,5 +1,5 @@
-# Experiment (docs/experiments/rl_past_imitation.md): RL fine-tuning of the imitation agent with a constant anchor of 0.4
-# instead of 1.0 (experiments/rtd3_dagger_rl_constant_anchor.yml), everything else the same: does a looser anchor let
+# Experiment (research/findings/rl_past_imitation.md): RL fine-tuning of the imitation agent with a constant anchor of 0.4
+# instead of 1.0 (research/configs/rtd3_dagger_rl_constant_anchor.yml), everything else the same: does a looser anchor let
 # the privileged critic's gradient move the student further without the collapse of an anchor decaying to 0?
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps

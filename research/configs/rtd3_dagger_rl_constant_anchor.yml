@@ -1,6 +1,6 @@
-# Experiment (docs/experiments/rl_past_imitation.md): RL fine-tuning of the imitation agent with an anchor that does not
+# Experiment (research/findings/rl_past_imitation.md): RL fine-tuning of the imitation agent with an anchor that does not
 # decay (anchor_weight 1.0 throughout). The same settings as zoo_configs/rtd3_dagger_rl.yml, the file its recorded
-# runs name (the shipped config held a decaying anchor when they ran: experiments/rtd3_dagger_rl_decaying_anchor.yml).
+# runs name (the shipped config held a decaying anchor when they ran: research/configs/rtd3_dagger_rl_decaying_anchor.yml).
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_past_imitation.md): zoo_configs/rtd3_dagger_rl.yml with an anchor whose weight falls
+# Experiment (research/findings/rl_past_imitation.md): zoo_configs/rtd3_dagger_rl.yml with an anchor whose weight falls
 # linearly to 0 over 8000 actor updates (~2000 episodes) after the critic warm-up. Once the anchor was gone the actor
 # fell apart (nine-cell validation 2526 of 5400 against the student's 3218). Its run was recorded as
 # zoo_configs/rtd3_dagger_rl.yml, which held these settings until the constant anchor became its default.

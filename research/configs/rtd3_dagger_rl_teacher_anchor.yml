@@ -1,7 +1,7 @@
-# Experiment (docs/experiments/rl_past_imitation.md): RL fine-tuning of the imitation agent anchored to its teacher's
+# Experiment (research/findings/rl_past_imitation.md): RL fine-tuning of the imitation agent anchored to its teacher's
 # actions instead of to the student: a surge-cast navigator rides along with every training robot and labels each
 # state it visits (DAgger's labels inside the RL loop, sb3_plume.envs.teacher_labels); the actor is pulled towards
-# those labels with the constant weight 1.0 of experiments/rtd3_dagger_rl_constant_anchor.yml, whose fine-tuned
+# those labels with the constant weight 1.0 of research/configs/rtd3_dagger_rl_constant_anchor.yml, whose fine-tuned
 # agents stayed 81-101 of 5400 behind the teacher because the student they were held to is. The critics also read
 # the label (the eighth privileged component). Otherwise the settings of rtd3_dagger_rl_constant_anchor.yml.
 sb3_plume/PlumeTracking-v0:

@@ -2,7 +2,7 @@
 # that keeps what it learnt (the replay buffer is kept across stages, later stages warm up with the loaded policy
 # instead of random actions, and a fifth of their episodes draw zeta from the earlier stages). Everything else is
 # the paper's (reward +1 per detection, gamma 0.9, the plain recurrent critic). Measures whether the forgetting
-# fix alone keeps zeta = 2 (docs/experiments/rl_recipe.md).
+# fix alone keeps zeta = 2 (research/findings/rl_recipe.md).
 sb3_plume/PlumeTracking-v0:
   # rl-zoo3 only: one stage, ~10K episodes x ~145 agent steps (the pre-search zigzag is inside reset).
   # `sb3_plume train` counts episodes instead (--episodes, the paper's 10K per stage).

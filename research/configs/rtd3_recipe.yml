@@ -1,6 +1,6 @@
-# Recurrent TD3 recipe: what measurement chose, see docs/experiments/rl_recipe.md (ablation table).
-# Same networks and task as zoo_configs/rtd3_fast.yml; the changes are named in the comments.
-# Read by `sb3_plume train --algo rtd3 --config zoo_configs/rtd3_recipe.yml` and by rl-zoo3.
+# Recurrent TD3 recipe: what measurement chose, see research/findings/rl_recipe.md (ablation table).
+# Same networks and task as research/configs/rtd3_fast.yml; the changes are named in the comments.
+# Read by `sb3_plume train --algo rtd3 --config research/configs/rtd3_recipe.yml` and by rl-zoo3.
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

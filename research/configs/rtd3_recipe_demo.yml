@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_recipe.md): the recipe plus demonstrations. At the start of every stage the
+# Experiment (research/findings/rl_recipe.md): the recipe plus demonstrations. At the start of every stage the
 # surge-cast navigator searches 500 episodes of the stage's env (its observations, rewards and zigzag
 # pre-search are the agent's own); the model is pretrained on them for 1000 updates (critic TD targets,
 # actor cloning surge-cast), and then a quarter of every batch comes from them with a behaviour-cloning

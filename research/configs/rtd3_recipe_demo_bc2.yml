@@ -1,5 +1,5 @@
-# Experiment (docs/experiments/rl_recipe.md): rtd3_recipe_demo.yml with a 5x stronger cloning term (bc_weight 2.0), stage 4 only, from the recipe's stage-3 models.
-# Experiment (docs/experiments/rl_recipe.md): the recipe plus demonstrations. At the start of every stage the
+# Experiment (research/findings/rl_recipe.md): rtd3_recipe_demo.yml with a 5x stronger cloning term (bc_weight 2.0), stage 4 only, from the recipe's stage-3 models.
+# Experiment (research/findings/rl_recipe.md): the recipe plus demonstrations. At the start of every stage the
 # surge-cast navigator searches 500 episodes of the stage's env (its observations, rewards and zigzag
 # pre-search are the agent's own); the model is pretrained on them for 1000 updates (critic TD targets,
 # actor cloning surge-cast), and then a quarter of every batch comes from them with a behaviour-cloning

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_recipe.md): the recipe with gamma 0.99 instead of 0.95. At zeta = 5 a search
+# Experiment (research/findings/rl_recipe.md): the recipe with gamma 0.99 instead of 0.95. At zeta = 5 a search
 # takes ~140 steps: 100 * 0.95^140 = 0.08, so with gamma 0.95 the +100 of the source (and the -100 of a
 # timeout) is invisible from most of the episode; 0.99^140 = 0.25. Circling is worth 0.1 / 0.01 = 10, so
 # homing still wins up to ~230 steps from the source.

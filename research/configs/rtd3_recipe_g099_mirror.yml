@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_recipe.md): the recipe with gamma 0.99 (experiments/rtd3_recipe_g099.yml) plus mirror
+# Experiment (research/findings/rl_recipe.md): the recipe with gamma 0.99 (research/configs/rtd3_recipe_g099.yml) plus mirror
 # augmentation: every sampled window is reflected about the wind axis (y -> -y) with probability 1/2, so the
 # crosswind velocity vy, the crosswind wind uy and the turn change sign. The training world (source (20, 0),
 # wind (1, 0) m/s, walls at y = +-50 m, uniform starts) is symmetric about y = 0, so the reflected window is

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_recipe.md): the recipe with a curriculum that keeps what it learnt: stage k starts
+# Experiment (research/findings/rl_recipe.md): the recipe with a curriculum that keeps what it learnt: stage k starts
 # with stage k-1's replay buffer, warms up with the loaded policy (and its noise) instead of random actions, and
 # draws a fifth of its episodes' zetas from the earlier stages. The rest as in rtd3_recipe.yml.
 sb3_plume/PlumeTracking-v0:

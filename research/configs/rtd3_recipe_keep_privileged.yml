@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_recipe.md): the recipe with an asymmetric critic (as rtd3_recipe_privileged.yml)
+# Experiment (research/findings/rl_recipe.md): the recipe with an asymmetric critic (as rtd3_recipe_privileged.yml)
 # and a curriculum that keeps what it learnt (as rtd3_recipe_keep.yml): stage k starts with stage k-1's replay
 # buffer, warms up with the loaded policy, and draws a fifth of its zetas from the earlier stages.
 sb3_plume/PlumeTracking-v0:

@@ -1,5 +1,5 @@
-# Experiment (docs/experiments/rl_recipe.md): rtd3_recipe_position.yml with 128 units (the paper's width) instead of 64, for DAgger
-# students that may be short of capacity. The rest as there. Experiment (docs/experiments/rl_recipe.md): the recipe with the robot's position in the observation (scaled to
+# Experiment (research/findings/rl_recipe.md): rtd3_recipe_position.yml with 128 units (the paper's width) instead of 64, for DAgger
+# students that may be short of capacity. The rest as there. Experiment (research/findings/rl_recipe.md): the recipe with the robot's position in the observation (scaled to
 # [-1, 1]; the paper's robot has a positioning sensor that its eq. 2 leaves out), so that a robot that lost
 # the plume can know where the walls are, and a random source per training episode, so that the position
 # cannot stand in for the odour (with the fixed source (20, 0) it could learn to drive there blind).

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_recipe.md): the recipe with an asymmetric critic. The critics also read the env's
+# Experiment (research/findings/rl_recipe.md): the recipe with an asymmetric critic. The critics also read the env's
 # privileged state (info["privileged_state"]: source relative to the robot, position, time left, zeta, distance to
 # the nearest wall; 7 values) beside their history LSTM, the unbiased history-state critic of Baisero & Amato
 # (2022); the actor still reads the observation alone. The rest as in rtd3_recipe.yml.

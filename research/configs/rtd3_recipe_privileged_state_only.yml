@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_recipe.md): the recipe with state-only critics: MLPs of (o_t, s_t, a_t) with the
+# Experiment (research/findings/rl_recipe.md): the recipe with state-only critics: MLPs of (o_t, s_t, a_t) with the
 # env's privileged state s_t (7 values) and no history LSTM (Pinto et al. 2018's asymmetric critic), the cheaper
 # variant of rtd3_recipe_privileged.yml. The rest as in rtd3_recipe.yml.
 sb3_plume/PlumeTracking-v0:

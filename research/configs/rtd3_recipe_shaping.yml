@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_recipe.md): the recipe plus potential-based reward shaping in training,
+# Experiment (research/findings/rl_recipe.md): the recipe plus potential-based reward shaping in training,
 # Phi = -0.2 * (distance to the source, m), Phi = 0 at the episode's end, with the recipe's gamma 0.95
 # (Ng, Harada & Russell 1999: the shaping adds 0.2 * start distance to every episode's discounted return, so
 # the best policy is unchanged, but each step toward the source pays at once). The source position enters

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_recipe.md): the recipe with 8 gradient steps per collected episode instead of 4
+# Experiment (research/findings/rl_recipe.md): the recipe with 8 gradient steps per collected episode instead of 4
 # (the update-to-data ratio that made stage 1 learn; here tried on stage 4, twice the update cost).
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps

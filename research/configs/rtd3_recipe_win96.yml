@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_recipe.md): the recipe with 96-step training windows after a 32-step burn-in,
+# Experiment (research/findings/rl_recipe.md): the recipe with 96-step training windows after a 32-step burn-in,
 # 32 windows per batch: the same 4096 replayed steps per update (3072 with loss) as the recipe's 64 x (16 + 48),
 # so the same compute, with twice the memory span the LSTM can be trained on.
 sb3_plume/PlumeTracking-v0:

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_past_imitation.md): RL on top of the DAgger student's teacher itself. The agent is a
+# Experiment (research/findings/rl_past_imitation.md): RL on top of the DAgger student's teacher itself. The agent is a
 # correction of surge-cast (residual policy learning): the env runs the navigator beside every robot, executes
 # clip(navigator's action + agent's action, -1, 1) and shows the agent the navigator's action as the eighth
 # observation component (env keyword residual_to). The actor starts at zero (zero_initial_action), so before any

@@ -1,5 +1,5 @@
-# Experiment (docs/experiments/rl_past_imitation.md): the mixed-Monte-Carlo residual of
-# experiments/rtd3_residual_surge_cast_own_search_mc.yml with its correction switched off until the episode's first
+# Experiment (research/findings/rl_past_imitation.md): the mixed-Monte-Carlo residual of
+# research/configs/rtd3_residual_surge_cast_own_search_mc.yml with its correction switched off until the episode's first
 # detection (residual_after_detection): the navigator searches for the plume alone, as the teacher does, and RL
 # changes only how the plume is tracked. Acting from the start, the residuals lost their trials at zeta = 2 mostly
 # by never detecting odour; the probe asks whether their gains at zeta = 5 and 6 come after the first detection

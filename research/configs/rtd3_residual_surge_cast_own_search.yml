@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_past_imitation.md): the residual agent of experiments/rtd3_residual_surge_cast.yml acting
+# Experiment (research/findings/rl_past_imitation.md): the residual agent of research/configs/rtd3_residual_surge_cast.yml acting
 # from the start of every episode instead of after the env's zigzag pre-search (zigzag_presearch false): its base
 # navigator searches for the plume itself, as surge-cast does when it is evaluated on its own, so before any update
 # the agent is the teacher exactly (after the env's pre-search it scores 46 fewer successes of 5400 on the nine-cell

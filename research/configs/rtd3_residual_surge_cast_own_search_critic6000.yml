@@ -1,5 +1,5 @@
-# Experiment (docs/experiments/rl_past_imitation.md): the residual agent acting from the start
-# (experiments/rtd3_residual_surge_cast_own_search.yml) with three times the critic-only updates before the actor
+# Experiment (research/findings/rl_past_imitation.md): the residual agent acting from the start
+# (research/configs/rtd3_residual_surge_cast_own_search.yml) with three times the critic-only updates before the actor
 # moves (6000 instead of 2000, ~1500 episodes of the navigator's own rollouts with noise): does a critic trained
 # longer on the teacher's rollouts give the actor a gradient that improves on the teacher? Everything else the same.
 sb3_plume/PlumeTracking-v0:

@@ -1,5 +1,5 @@
-# Experiment (docs/experiments/rl_past_imitation.md): the residual agent acting from the start of
-# experiments/rtd3_residual_surge_cast_own_search.yml with critic targets that mix in each step's Monte-Carlo
+# Experiment (research/findings/rl_past_imitation.md): the residual agent acting from the start of
+# research/configs/rtd3_residual_surge_cast_own_search.yml with critic targets that mix in each step's Monte-Carlo
 # return to the episode's end (monte_carlo_weight 0.5): credit for a found source reaches every step of the episode
 # at once, where one-step TD in 48-step windows passes it back one bootstrap per update. Everything else as there.
 sb3_plume/PlumeTracking-v0:

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_past_imitation.md): experiments/rtd3_residual_surge_cast_own_search_mc.yml with the
+# Experiment (research/findings/rl_past_imitation.md): research/configs/rtd3_residual_surge_cast_own_search_mc.yml with the
 # narrow plume drawn more often. Every seed of that recipe loses to its navigator at zeta = 2 (it searches for the
 # plume worse there: trials it never detects odour in, or leaves the area) and wins at zeta = 5-6, where zeta_range
 # [2, 6] puts a quarter of the episodes in [2, 3]. Here 40 % of the episodes are at zeta = 2 and 15 % at each of 3, 4,

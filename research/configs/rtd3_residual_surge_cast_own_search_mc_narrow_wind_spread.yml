@@ -1,7 +1,7 @@
-# Experiment (docs/experiments/rl_past_imitation.md): the two probes for a search that serves narrow and wide plumes
-# together: experiments/rtd3_residual_surge_cast_own_search_mc_narrow.yml (40 % of the episodes at zeta = 2) with the
+# Experiment (research/findings/rl_past_imitation.md): the two probes for a search that serves narrow and wide plumes
+# together: research/configs/rtd3_residual_surge_cast_own_search_mc_narrow.yml (40 % of the episodes at zeta = 2) with the
 # spread of the recent wind direction in the observation (observe_wind_spread), as in
-# experiments/rtd3_residual_surge_cast_own_search_mc_wind_spread.yml. Everything else as there.
+# research/configs/rtd3_residual_surge_cast_own_search_mc_wind_spread.yml. Everything else as there.
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

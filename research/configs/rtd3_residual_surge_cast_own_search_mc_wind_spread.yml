@@ -1,8 +1,8 @@
-# Experiment (docs/experiments/rl_past_imitation.md): experiments/rtd3_residual_surge_cast_own_search_mc.yml with the spread
+# Experiment (research/findings/rl_past_imitation.md): research/configs/rtd3_residual_surge_cast_own_search_mc.yml with the spread
 # of the recent wind direction in the observation (observe_wind_spread). That recipe's agents search for the plume
 # better than their navigator at zeta = 5-6 and worse at zeta = 2, with nothing before a first detection to tell
 # the two apart but the wind; the spread does, in most episodes within a minute
-# (results/experiments/imitation/wind_spread_by_zeta.md). Everything else as there.
+# (research/records/imitation/wind_spread_by_zeta.md). Everything else as there.
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

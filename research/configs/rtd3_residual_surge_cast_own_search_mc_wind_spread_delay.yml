@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_past_imitation.md): experiments/rtd3_residual_surge_cast_own_search_mc_wind_spread_wall_gate.yml
+# Experiment (research/findings/rl_past_imitation.md): research/configs/rtd3_residual_surge_cast_own_search_mc_wind_spread_wall_gate.yml
 # with the correction off for the first 60 s of an episode unless odour is detected sooner (residual_delay), so
 # that the navigator's first zigzag leg, which runs upwind, is kept: from a start downwind of the source (the
 # Table's) that leg gains ~25 m on the source before the first detection, where the corrected search casts

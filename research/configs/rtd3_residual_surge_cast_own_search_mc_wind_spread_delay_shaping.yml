@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_past_imitation.md): experiments/rtd3_residual_surge_cast_own_search_mc_wind_spread_delay.yml
+# Experiment (research/findings/rl_past_imitation.md): research/configs/rtd3_residual_surge_cast_own_search_mc_wind_spread_delay.yml
 # with potential-based distance shaping (distance_shaping 0.2 per metre, shaping_gamma = gamma): with the delay
 # the agent meets the plume where its navigator does, and then tracks more slowly than the navigator; the shaping
 # pays each step's progress toward the source at once (the privileged critic sees the source, so it can value

@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_past_imitation.md): experiments/rtd3_residual_surge_cast_own_search_mc_wind_spread.yml with
+# Experiment (research/findings/rl_past_imitation.md): research/configs/rtd3_residual_surge_cast_own_search_mc_wind_spread.yml with
 # half the training episodes started downwind of their source (downwind_start_probability 0.5). That recipe's agents
 # beat their navigator on uniform starts and sources, where the plume is upwind of the start only about half the
 # time, by searching crosswind and downwind first; from the Table's far downwind start the navigator's upwind

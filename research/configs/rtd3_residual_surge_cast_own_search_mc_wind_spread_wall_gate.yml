@@ -1,4 +1,4 @@
-# Experiment (docs/experiments/rl_past_imitation.md): experiments/rtd3_residual_surge_cast_own_search_mc_wind_spread.yml with
+# Experiment (research/findings/rl_past_imitation.md): research/configs/rtd3_residual_surge_cast_own_search_mc_wind_spread.yml with
 # the correction off within 6 m of a wall (residual_wall_margin, the navigator's own wall_margin), so that there
 # the navigator's wall rules act alone. Some of that recipe's seeds walk out of the area at the downwind wall where
 # their navigator would have turned back. Everything else as there.

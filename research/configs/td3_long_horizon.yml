@@ -1,4 +1,4 @@
-# TD3 as zoo_configs/td3.yml, with gamma = 0.99 instead of the paper's 0.9 (why: zoo_configs/rtd3_long_horizon.yml).
+# TD3 as zoo_configs/td3.yml, with gamma = 0.99 instead of the paper's 0.9 (why: research/configs/rtd3_long_horizon.yml).
 # SB3 TD3 (Fujimoto et al. 2018; the paper's memoryless baseline [10]) on the plume-tracking env, in
 # rl-zoo3's format. Read by `sb3_plume train --algo td3` and `python -m sb3_plume.zoo train --algo td3`.
 # Units: one agent step = 1 s (the paper's T = 200 s is 200 steps).

@@ -1,11 +1,11 @@
 """Sensitivity of the Bayesian-inference navigator : one change at a time from a base navigator.
 
-    python scripts/bayesian_sensitivity.py --episodes 50                       # every row, around the defaults
-    python scripts/bayesian_sensitivity.py --episodes 200 --protocols val5 --base 'planner="argmax"' beta=0.5 \
+    python research/scripts/bayesian_sensitivity.py --episodes 50                       # every row, around the defaults
+    python research/scripts/bayesian_sensitivity.py --episodes 200 --protocols val5 --base 'planner="argmax"' beta=0.5 \
         --rows default beta-0.1 history-60                                     # a few rows around another base
-    python scripts/bayesian_sensitivity.py --plume-stats 0.1 0.2               # the plume's meander statistics
+    python research/scripts/bayesian_sensitivity.py --plume-stats 0.1 0.2               # the plume's meander statistics
 
-``docs/calibration.md`` lists the commands behind ``results/experiments/navigators/bayesian_sensitivity.md``.
+``docs/calibration.md`` lists the commands behind ``research/records/navigators/bayesian_sensitivity.md``.
 
 Each row changes one reconstructed parameter, map-update detail or the planner of the base navigator
 (``--base KEY=VALUE`` on top of the navigator's defaults, values read as JSON), or, in the ``meander``
@@ -17,9 +17,9 @@ protocols named by ``--protocols``:
 - ``val5`` / ``val2``: the validation protocol, random starts and sources, zeta 5 with seed 20000 and
   zeta 2 with seed 10000. Values the sources leave open are chosen on these, never on ``table5``.
 
-Results are cached in ``results/experiments/navigators/bayesian_sensitivity.json`` (a run with the same
+Results are cached in ``research/records/navigators/bayesian_sensitivity.json`` (a run with the same
 navigator, plume, protocol, trials and seed is kept unless ``--force``), and
-``results/experiments/navigators/bayesian_sensitivity.md`` is rewritten from the sections recorded in it, each
+``research/records/navigators/bayesian_sensitivity.md`` is rewritten from the sections recorded in it, each
 table headed by the command that made it (rerunning a command replaces its section).
 One process (``--workers 1`` by default).
 """
@@ -43,7 +43,7 @@ from sb3_plume.navigators.bayesian import BayesianNavigator, SourceMap
 from sb3_plume.simulator import PlumeConfig
 from sb3_plume.simulator.statistics import measure_plume_statistics
 
-RESULTS = Path(__file__).resolve().parent.parent / "results"
+RESULTS = Path(__file__).resolve().parents[2] / "research" / "records" / "navigators"
 
 
 class NoNonDetectionMap(SourceMap):
@@ -207,7 +207,7 @@ def plume_table(stats: list[dict[str, Any]]) -> list[str]:
 def markdown(records: list[dict[str, Any]], sections: list[dict[str, Any]],
              stats: list[dict[str, Any]] | None = None) -> str:
     lines = ["# Bayesian-inference navigator: sensitivity screen ", "",
-             "Written by `scripts/bayesian_sensitivity.py`; `docs/calibration.md` reads it. Success out of N, "
+             "Written by `research/scripts/bayesian_sensitivity.py`; `docs/calibration.md` reads it. Success out of N, "
              "mean ± std search time of the successes. table5: Table protocol at zeta = 5 (start (80, -40), "
              "source (20, 0)); val5 / val2: random starts and sources at zeta = 5 / 2 (the validation "
              "protocol, on which open values are chosen). Each row changes one thing from the section's base. "
@@ -264,7 +264,7 @@ def main() -> None:
     if unknown:
         parser.error(f"unknown rows {sorted(unknown)}")
     seeds = {p: (args.table_seed if p == "table5" else PROTOCOLS[p]["seed"]) for p in args.protocols}
-    command = "python scripts/bayesian_sensitivity.py " + shlex.join(sys.argv[1:])
+    command = "python research/scripts/bayesian_sensitivity.py " + shlex.join(sys.argv[1:])
     json_path, md_path = args.out.with_suffix(".json"), args.out.with_suffix(".md")
     store = json.loads(json_path.read_text()) if json_path.exists() else {"runs": [], "sections": []}
     runs = {run_key(r): r for r in store["runs"]}

@@ -1,6 +1,6 @@
 """Every shipped agent and hand-coded method on conditions the paper did not test, in one results file.
 
-    python scripts/beyond_paper.py [--episodes 50] [--methods rtd3 surge-cast infotaxis moth] \
+    python research/scripts/beyond_paper.py [--episodes 50] [--methods rtd3 surge-cast infotaxis moth] \
         [--model dagger=pretrained:rtd3_dagger_plume] [--workers 2] [--seed 500]
 
 Conditions (``CONDITIONS``): the Table start and source at other turbulence (zeta 3, 4, 6, 7), random
@@ -114,7 +114,7 @@ def main() -> int:
     order = {condition: i for i, condition in enumerate(args.conditions)}
     cells.sort(key=lambda item: order[item[0]["condition"]])
     rows = [cell_row(cell, was_kept) for cell, was_kept in cells]
-    command = "python scripts/beyond_paper.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    command = "python research/scripts/beyond_paper.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     kept_agents = {c["method"]: c["model"] for c in kept if c.get("model")}
     agents = ", ".join([*(f"{m}: `{s.model_path}`" for m, s in specs.items() if s.model_path),
                         *(f"{m} [k]: `{path}`" for m, path in kept_agents.items())])

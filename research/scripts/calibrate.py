@@ -5,7 +5,7 @@ U0 (1, 0), 400 s) and writes ``results/calibration.json`` (every run's summary, 
 ``results/calibration.md`` (the table quoted in ``docs/calibration.md``). Runs already in the JSON for
 the same method, zeta, episodes and seed are kept unless ``--force``, so methods can be added one by one.
 
-    python scripts/calibrate.py --methods moth bayesian --zetas 2 3 4 5 6 --episodes 100 --seed 2024
+    python research/scripts/calibrate.py --methods moth bayesian --zetas 2 3 4 5 6 --episodes 100 --seed 2024
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from sb3_plume.experiments.evaluation import EvaluationConfig, evaluate
 from sb3_plume.experiments.policies import NAVIGATOR_METHODS, PolicySpec
 from sb3_plume.simulator import PlumeConfig
 
-RESULTS = Path(__file__).resolve().parent.parent / "results"
+RESULTS = Path(__file__).resolve().parents[2] / "results"
 #: The paper's Tables I-II: (successes out of 100, mean, std of the search time in s).
 PAPER = {("moth", 2.0): (100, 133.16, 50.54), ("moth", 5.0): (59, 287.37, 112.22),
          ("bayesian", 2.0): (100, 147.25, 30.80), ("bayesian", 5.0): (88, 190.02, 91.87)}
@@ -78,7 +78,7 @@ def main() -> None:
             json_path.parent.mkdir(parents=True, exist_ok=True)
             json_path.write_text(json.dumps({"plume_config": PlumeConfig().to_dict(),
                                              "runs": list(runs.values())}, indent=1))
-            md_path.write_text(markdown(list(runs.values()), "python scripts/calibrate.py --methods moth bayesian "
+            md_path.write_text(markdown(list(runs.values()), "python research/scripts/calibrate.py --methods moth bayesian "
                                         "surge-cast infotaxis zigzag --zetas 2 3 4 5 6 --episodes 100 --seed 2024"))
 
 

@@ -1,13 +1,13 @@
 """Behaviour cloning alone: a RecurrentTD3 policy pretrained on a navigator's episodes, no environment step.
 
-    python scripts/clone_navigator.py --out runs/clone_surge_cast_z5.zip [--method surge-cast] [--zeta 5]
-        [--episodes 500] [--steps 3000] [--config zoo_configs/rtd3_recipe.yml] [--seed 0]
+    python research/scripts/clone_navigator.py --out runs/clone_surge_cast_z5.zip [--method surge-cast] [--zeta 5]
+        [--episodes 500] [--steps 3000] [--config research/configs/rtd3_recipe.yml] [--seed 0]
 
 Collects ``--episodes`` episodes of the navigator in the training env of ``--config`` at ``--zeta`` (the
 agent's observations, zigzag pre-search and rewards), then runs ``--steps`` updates of
 ``RecurrentTD3.pretrain_on_demonstrations`` on them with a dominant cloning term (``bc_weight`` 10), and
 saves the model. It measures how much of a navigator the recipe's networks can copy from its episodes
-(docs/experiments/imitation.md); evaluate the result with ``sb3_plume evaluate --method dagger --model OUT``.
+(research/findings/imitation.md); evaluate the result with ``sb3_plume evaluate --method dagger --model OUT``.
 """
 
 from __future__ import annotations
@@ -30,7 +30,7 @@ def main() -> int:
     parser.add_argument("--zeta", type=float, default=5.0)
     parser.add_argument("--episodes", type=int, default=500)
     parser.add_argument("--steps", type=int, default=3000)
-    parser.add_argument("--config", type=Path, default=Path("zoo_configs/rtd3_recipe.yml"))
+    parser.add_argument("--config", type=Path, default=Path("research/configs/rtd3_recipe.yml"))
     parser.add_argument("--seed", type=int, default=0)
     args = parser.parse_args()
     torch.set_num_threads(1)

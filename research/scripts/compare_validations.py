@@ -1,6 +1,6 @@
 """Paired difference in successes between two entries of ``sb3_plume validate`` JSONs run on the same trials.
 
-    python scripts/compare_validations.py A.json MODEL_A B.json MODEL_B [--first N] [--by-zeta]
+    python research/scripts/compare_validations.py A.json MODEL_A B.json MODEL_B [--first N] [--by-zeta]
 
 Both runs must share the protocol (cells, trials, trial seed); each entry's per-trial outcomes are paired trial by
 trial, and the difference (A - B) is printed with its 95 % paired bootstrap interval (sb3_plume.experiments.aggregate).

@@ -1,6 +1,6 @@
 """How right a trained RecurrentTD3 critic is about the returns of its own policy, on fresh episodes.
 
-    python scripts/critic_accuracy.py MODEL.zip --config CONFIG.yml [--episodes 400] [--seed 77] [--out FILE.md]
+    python research/scripts/critic_accuracy.py MODEL.zip --config CONFIG.yml [--episodes 400] [--seed 77] [--out FILE.md]
 
 Runs the model's policy with the config's exploration noise in the config's training env (its env keywords, its
 batch of robots; no updates), stores the episodes in a replay buffer that sums each step's Monte-Carlo return to the
@@ -8,7 +8,7 @@ episode's end, then replays training windows as the updates do (the config's win
 first critic's Q(o_t, s_t, h_t, a_t) with the scaled return of the rest of the episode, G_t, over the steps of
 episodes that ended in a terminal state. G_t is one sample of what Q estimates (the return of the noisy policy from
 that step), so even a perfect critic leaves the outcome's own noise; the correlation and the bias say whether the
-critic ranks and levels states as their outcomes do. Used in ``docs/experiments/rl_past_imitation.md``.
+critic ranks and levels states as their outcomes do. Used in ``research/findings/rl_past_imitation.md``.
 """
 
 from __future__ import annotations
@@ -75,7 +75,7 @@ def main(argv: list[str] | None = None) -> int:
         "rmse": float(np.sqrt(((q - g) ** 2).mean())), "return_std": float(g.std()),
         "correlation": float(np.corrcoef(q, g)[0, 1]),
     }
-    command = "python scripts/critic_accuracy.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    command = "python research/scripts/critic_accuracy.py " + " ".join(argv if argv is not None else sys.argv[1:])
     lines = [f"# Critic accuracy: `{args.model}`", "", f"Command: `{command}`", "",
              f"{result['episodes']} episodes of the policy with its exploration noise, episode seed {args.seed}; "
              f"{result['steps_compared']} replayed loss steps of terminal episodes. Q: the first critic; G: the "

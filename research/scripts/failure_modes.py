@@ -1,6 +1,6 @@
 """Why an agent fails: outcomes on the validation protocol next to a reference method, trial by trial.
 
-    python scripts/failure_modes.py [--model pretrained:rtd3_plume] [--method rtd3] [--reference infotaxis] \
+    python research/scripts/failure_modes.py [--model pretrained:rtd3_plume] [--method rtd3] [--reference infotaxis] \
         [--zeta 5] [--episodes 100] [--seed 20000] [--source X Y] [--plots 12] \
         [--out results/failure_modes_zeta5.md]
 
@@ -58,7 +58,7 @@ def main() -> int:
     classes = [trial_class(a, config.max_seconds) for a in agent]
     counts = Counter((c, r.success) for c, r in zip(classes, reference, strict=True))
 
-    command = "python scripts/failure_modes.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    command = "python research/scripts/failure_modes.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     rows = []
     for name in ("found", "no plume", "timeout", "left area", "diverged"):
         total = sum(n for (c, _), n in counts.items() if c == name)

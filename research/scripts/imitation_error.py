@@ -1,12 +1,12 @@
 """Where a DAgger student departs from its surge-cast teacher: imitation error by the teacher's state.
 
-    python scripts/imitation_error.py MODEL --expert-kwargs JSON [--zeta 5] [--episodes 60] [--seed 90000]
+    python research/scripts/imitation_error.py MODEL --expert-kwargs JSON [--zeta 5] [--episodes 60] [--seed 90000]
 
 Rolls the student out alone (random start and source, 400 s, the observation it was trained on), labels every
 step with the teacher's action in the state the student reached (as a DAgger round does) and reports the mean
 absolute difference of the scaled actions (1 = a quarter turn) and each state's share of the total, by what the
 teacher is doing: surging (within ``lost_time`` of a detection), cast leg k after a loss, or zigzagging again
-after its last cast (``max_casts`` spent). Used in ``docs/experiments/imitation.md``.
+after its last cast (``max_casts`` spent). Used in ``research/findings/imitation.md``.
 """
 
 from __future__ import annotations

@@ -2,12 +2,12 @@
 
     sb3_plume validate MODEL ... --episodes 300 --out FIRST.md                    # trials 0-299 of every cell
     sb3_plume validate MODEL ... --episodes 300 --first-trial 300 --out REST.md   # trials 300-599
-    python scripts/join_validations.py FIRST.json REST.json --out ALL.md          # trials 0-599 (and ALL.json)
+    python research/scripts/join_validations.py FIRST.json REST.json --out ALL.md          # trials 0-599 (and ALL.json)
 
 The second run must start where the first ends (``--first-trial`` = the first's trials per cell, the same trial
 seed, cells and models); the joined file pairs with any other 600-trial run of the protocol in
-``scripts/compare_validations.py``. A validation stopped half-way is thus completed later at the cost of the
-missing trials only. Used in ``docs/experiments/rl_past_imitation.md``.
+``research/scripts/compare_validations.py``. A validation stopped half-way is thus completed later at the cost of the
+missing trials only. Used in ``research/findings/rl_past_imitation.md``.
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ def main() -> int:
     joined = join_validations(json.loads(args.first.read_text()), json.loads(args.rest.read_text()))
     protocol = ValidationProtocol.from_record(joined["protocol"])
     commands = ("Commands: " + " and ".join(f"`{c}`" for c in joined["commands"])
-                + f", joined by `python scripts/join_validations.py {args.first} {args.rest} --out {args.out}`")
+                + f", joined by `python research/scripts/join_validations.py {args.first} {args.rest} --out {args.out}`")
     text = validation_markdown(joined["models"], protocol, commands, joined["chosen"])
     args.out.write_text(text)
     args.out.with_suffix(".json").write_text(json.dumps(joined, indent=1))

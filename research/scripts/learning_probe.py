@@ -1,18 +1,18 @@
 """Learning probe: stage 1 of the curriculum (zeta = 2) on a few seeds, scored on a validation protocol.
 
-    python scripts/learning_probe.py NAME --config zoo_configs/rtd3_recipe.yml --seeds 0 1 \
+    python research/scripts/learning_probe.py NAME --config research/configs/rtd3_recipe.yml --seeds 0 1 \
         [--episodes 1500] [--set key=value ...]
 
 For each seed it trains with the same code as ``sb3_plume train --stage 1`` (``--set`` overrides
 hyperparameters of the config, values parsed as YAML), then scores the final model on the
 *validation* protocol — random starts and random sources, ``--val-episodes`` trials at zeta = 2 and
 400 s, trial seeds 10_000 + seed — never on the Table protocol, which reports the shipped agents.
-It writes ``results/experiments/rl_recipe/learning_probes/NAME_seedS.json`` with the training curve summary
+It writes ``research/records/rl_recipe/learning_probes/NAME_seedS.json`` with the training curve summary
 (episodes and wall seconds until the 100-episode training success first reaches 50 % and 80 %, final last-100
 success) and the validation result, and the resolved config as
-``results/experiments/rl_recipe/learning_probes/configs/NAME.yml`` (so the probe reruns as it ran even after the
-source config changes); ``scripts/probe_table.py`` turns those files into the ablation table of
-``docs/experiments/rl_recipe.md``.
+``research/records/rl_recipe/learning_probes/configs/NAME.yml`` (so the probe reruns as it ran even after the
+source config changes); ``research/scripts/probe_table.py`` turns those files into the ablation table of
+``research/findings/rl_recipe.md``.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from sb3_plume.experiments.policies import ModelPolicy
 from sb3_plume.experiments.settings import EXPONENT_NUMBER, TrainSettings, algorithm_class, load_hyperparams
 from sb3_plume.experiments.training import write_json
 
-PROBE_DIR = Path("results/experiments/rl_recipe/learning_probes")
+PROBE_DIR = Path("research/records/rl_recipe/learning_probes")
 
 
 def first_reach(successes: np.ndarray, walls: np.ndarray, level: float, window: int = 100):
@@ -92,8 +92,8 @@ def main() -> int:
         reach50, reach80 = first_reach(successes, walls, 0.5), first_reach(successes, walls, 0.8)
         record = {
             "name": args.name, "seed": seed, "algo": args.algo, "episodes": args.episodes,
-            "command": "python scripts/learning_probe.py " + " ".join(sys.argv[1:]),
-            "rerun": f"python scripts/learning_probe.py {args.name} --config {config_path} --seeds {seed} "
+            "command": "python research/scripts/learning_probe.py " + " ".join(sys.argv[1:]),
+            "rerun": f"python research/scripts/learning_probe.py {args.name} --config {config_path} --seeds {seed} "
                      f"--episodes {args.episodes} --val-episodes {args.val_episodes}",
             "hyperparams": hyperparams,
             "wall_seconds": summary["wall_seconds"],

@@ -1,8 +1,8 @@
-"""Experiment (not kept, docs/experiments/navigators.md): surge-cast with walls and overshoot casts, handing the
+"""Experiment (not kept, research/findings/navigators.md): surge-cast with walls and overshoot casts, handing the
 overshot robot to infotaxis.
 
-    python scripts/probe_hybrid_teacher.py overshot 5 300 30000  # infotaxis while overshot, then surge-cast
-    python scripts/probe_hybrid_teacher.py sticky 5 300 30000    # infotaxis for the rest once overshot
+    python research/scripts/probe_hybrid_teacher.py overshot 5 300 30000  # infotaxis while overshot, then surge-cast
+    python research/scripts/probe_hybrid_teacher.py sticky 5 300 30000    # infotaxis for the rest once overshot
 
 Arguments: mode, zeta, trials, trial seed. The Table's start and source (seeds other than the Table's). Infotaxis
 updates its posterior from the first step, so it is current when it takes over. Prints the successes and the

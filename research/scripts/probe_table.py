@@ -1,8 +1,8 @@
 """The ablation table of the learning probes.
 
-``results/experiments/rl_recipe/learning_probes/*.json`` -> ``results/experiments/rl_recipe/learning_probes.md``.
+``research/records/rl_recipe/learning_probes/*.json`` -> ``research/records/rl_recipe/learning_probes.md``.
 
-    python scripts/probe_table.py
+    python research/scripts/probe_table.py
 
 One row per probe name (the variant), values as mean over its seeds with the per-seed values in
 brackets; the commands that made every file are listed under the table.
@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
-PROBE_DIR = Path("results/experiments/rl_recipe/learning_probes")
-TABLE = Path("results/experiments/rl_recipe/learning_probes.md")
+PROBE_DIR = Path("research/records/rl_recipe/learning_probes")
+TABLE = Path("research/records/rl_recipe/learning_probes.md")
 
 
 def fmt(values: list, scale: float = 1.0, digits: int = 0) -> str:
@@ -34,8 +34,8 @@ def main() -> int:
         record = json.loads(path.read_text())
         records[record["name"]].append(record)
     lines = ["# Learning probes (ablation)", "",
-             f"Written by `python scripts/probe_table.py` from `{PROBE_DIR}/*.json`; each file was written by "
-             "`scripts/learning_probe.py` with the command listed below the table.", "",
+             f"Written by `python research/scripts/probe_table.py` from `{PROBE_DIR}/*.json`; each file was written by "
+             "`research/scripts/learning_probe.py` with the command listed below the table.", "",
              "Stage 1 of the curriculum (zeta = 2, 200-s training episodes, 10 % random warm-up) per seed; "
              "train success = last 100 training episodes (with exploration noise); episodes / wall to 50 % and "
              "80 % = when the rolling 100-episode training success first reached it (— = never); validation = "
@@ -56,7 +56,7 @@ def main() -> int:
             f"{fmt([r['wall_to_80'] for r in rows])} | {rows[0]['validation']['episodes']} | "
             f"{fmt([r['validation']['success_rate'] for r in rows], 100)} | "
             f"{fmt([r['validation']['mean_search_time'] for r in rows])} |")
-        commands += [f"python scripts/learning_probe.py {name} --config {PROBE_DIR}/configs/{name}.yml "
+        commands += [f"python research/scripts/learning_probe.py {name} --config {PROBE_DIR}/configs/{name}.yml "
                      f"--seeds {' '.join(str(r['seed']) for r in rows)} --episodes {rows[0]['episodes']} "
                      f"--val-episodes {rows[0]['validation']['episodes']}"]
     lines += ["", f"Rerun a row (its resolved config is committed in `{PROBE_DIR}/configs/`):", ""]

@@ -1,6 +1,6 @@
 """Success rate over start positions at one turbulence: the learned agent next to a hand-coded method.
 
-    python scripts/success_map.py --methods rtd3 infotaxis --zeta 5 --grid 5 --episodes 10 \
+    python research/scripts/success_map.py --methods rtd3 infotaxis --zeta 5 --grid 5 --episodes 10 \
         [--model rtd3=pretrained:rtd3_plume] [--out results/success_map_zeta5.png]
 
 Starts on a ``--grid`` x ``--grid`` lattice over the area (5 m inside the walls, at least 10 m from the
@@ -73,7 +73,7 @@ def main() -> int:
         ax.set_ylabel("start y (m)")
     fig.colorbar(image, ax=axes[0].tolist(), label="success (%)", shrink=0.85)
     fig.savefig(args.out, dpi=110, bbox_inches="tight")
-    command = "python scripts/success_map.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    command = "python research/scripts/success_map.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     args.out.with_suffix(".json").write_text(json.dumps({"command": command, "zeta": args.zeta, "cells": cells},
                                                         indent=1))
     print(f"wrote {args.out}")

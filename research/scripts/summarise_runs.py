@@ -1,6 +1,6 @@
 """Summarise `sb3_plume train` run folders into results/training_runs.md (and a JSON copy of the stages).
 
-    python scripts/summarise_runs.py runs/rtd3_e1500 runs/td3_e1500 ... [--out results/training_runs.md]
+    python research/scripts/summarise_runs.py runs/rtd3_e1500 runs/td3_e1500 ... [--out results/training_runs.md]
         [--curves results/training_curves]
 
 For each run: the command that made it (rebuilt from its run.json), then one row per finished stage with
@@ -59,7 +59,7 @@ def main() -> None:
         if args.out.with_suffix(".json").is_file():
             stages_json = {k: v for k, v in json.loads(args.out.with_suffix(".json").read_text()).items()
                            if k.split("/")[0] not in names}
-    commands.append("Written by `python scripts/summarise_runs.py " + " ".join(map(str, args.runs))
+    commands.append("Written by `python research/scripts/summarise_runs.py " + " ".join(map(str, args.runs))
                     + (" --append" if args.append else "") + "`.")
     lines = ["# Training runs", "", *commands, "", "Training success uses the exploration noise; the evaluation is "
              "deterministic, on the Table protocol (start (80, -40), source (20, 0), 400 s) at the stage's zeta.", "",

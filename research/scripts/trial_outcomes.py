@@ -1,9 +1,9 @@
 """How trials ended, from ``sb3_plume evaluate --json`` files: outcomes, exits by wall, time after first detection.
 
-    python scripts/trial_outcomes.py RESULT.json [RESULT.json ...] [--x-range 0 100] [--y-range -50 50]
-    python scripts/trial_outcomes.py A.json --versus B.json   # the same trials of two methods, side by side
-    python scripts/trial_outcomes.py A.json --positions-at 10 20 30 40   # where the robots are in the first 40 s
-    python scripts/trial_outcomes.py A.json --failures   # each failed trial: where it came closest, how far upwind
+    python research/scripts/trial_outcomes.py RESULT.json [RESULT.json ...] [--x-range 0 100] [--y-range -50 50]
+    python research/scripts/trial_outcomes.py A.json --versus B.json   # the same trials of two methods, side by side
+    python research/scripts/trial_outcomes.py A.json --positions-at 10 20 30 40   # where the robots are in the first 40 s
+    python research/scripts/trial_outcomes.py A.json --failures   # each failed trial: where it came closest, how far upwind
 
 Per file: successes; the outcomes (found, timeout, left_area); the trials that never detected odour; which wall
 each exit crossed; and, over the successful trials, the mean time of the first detection, the straight-line
@@ -16,7 +16,7 @@ with another method: the same trial seeds) it also counts the trials by (outcome
 (m) to the source then (a trial that ended before T counts where it ended): which way a search goes first. With
 ``--failures`` it lists every failed trial: its outcome, first detection (s), closest approach to the source (m),
 where and when, the smallest x reached after it (how far upwind it went on, with the wind along +x) and where it
-ended. Used in ``docs/experiments/rl_past_imitation.md``.
+ended. Used in ``research/findings/rl_past_imitation.md``.
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """Tune a hand-coded navigator's parameters on the validation protocol (random starts and sources).
 
-    python scripts/tune_navigator.py --method surge-cast --param lost_time 1 2 3 --param first_cast 2 4 6 \
+    python research/scripts/tune_navigator.py --method surge-cast --param lost_time 1 2 3 --param first_cast 2 4 6 \
         [--zetas 2 5] [--wind-angles 0 -20] [--episodes 150] [--seed 20000] [--passes 2] [--source X Y] \
-        [--out results/experiments/navigators/tuning_surge_cast_wall_margin.md]
+        [--out research/records/navigators/tuning_surge_cast_wall_margin.md]
 
 Coordinate search: from the navigator's defaults, each parameter in turn takes each listed value with the
 others held at the best so far, and keeps the best; ``--passes`` repeats the sweep. A setting's score is its
@@ -135,7 +135,7 @@ def main() -> int:
                     best = candidate
     wall = time.perf_counter() - started
 
-    command = "python scripts/tune_navigator.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    command = "python research/scripts/tune_navigator.py " + " ".join(shlex.quote(a) for a in sys.argv[1:])
     names = list(tried.values())[0]["cells"].keys()
 
     def cell_text(cell: dict) -> str:

@@ -1,6 +1,6 @@
 """How fast the simulated wind gets at high turbulence: the largest |u| + |v| on the grid over a trial.
 
-    python scripts/wind_speed_probe.py [--zetas 6 6.5 7] [--angles 0 20] [--runs 64] [--seconds 400]
+    python research/scripts/wind_speed_probe.py [--zetas 6 6.5 7] [--angles 0 20] [--runs 64] [--seconds 400]
 
 For each zeta and mean-wind angle (degrees, U0 = 1 m/s), ``--runs`` independent plumes (``PlumeSimulator``
 alone, no robot; seeds [7, k]) are advanced ``--seconds`` s, and the peak of the wind scheme's reported speed is

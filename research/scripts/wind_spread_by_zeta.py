@@ -1,12 +1,12 @@
 """How well the observed spread of the wind direction (``observe_wind_spread``) tells the turbulence before a detection.
 
-    python scripts/wind_spread_by_zeta.py [--zetas 2 3 5 6] [--episodes 100] [--seed 0] [--out FILE.md]
+    python research/scripts/wind_spread_by_zeta.py [--zetas 2 3 5 6] [--episodes 100] [--seed 0] [--out FILE.md]
 
 Rolls out the tuned surge-cast navigator (the residual agents' base) in the validation protocol's episodes (random
 start and source, no pre-search) at each zeta and records the observed wind spread (rad) at 30, 60 and 120 s in the
 episodes that have not yet detected odour then. Prints, per time, the median spread per zeta and the probability that
 an episode at the lowest zeta reads a smaller spread than one at each other zeta (the area under the ROC curve: 0.5
-says nothing, 1 separates them). Used in ``docs/experiments/rl_past_imitation.md``.
+says nothing, 1 separates them). Used in ``research/findings/rl_past_imitation.md``.
 """
 
 from __future__ import annotations
@@ -68,7 +68,7 @@ def main() -> int:
     table = "\n".join(lines)
     print(table)
     if args.out is not None:
-        command = "python scripts/wind_spread_by_zeta.py " + " ".join(sys.argv[1:])
+        command = "python research/scripts/wind_spread_by_zeta.py " + " ".join(sys.argv[1:])
         args.out.write_text("# The observed wind spread before a first detection, by turbulence\n\n"
                             f"Command:\n\n    {command}\n\n" + __doc__.split("\n\n")[2].replace("\n", " ")
                             + "\n\n" + table + "\n")

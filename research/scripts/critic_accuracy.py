@@ -1,6 +1,7 @@
 """How right a trained RecurrentTD3 critic is about the returns of its own policy, on fresh episodes.
 
-    python research/scripts/critic_accuracy.py MODEL.zip --config CONFIG.yml [--episodes 400] [--seed 77] [--out FILE.md]
+    python research/scripts/critic_accuracy.py MODEL.zip --config CONFIG.yml [--episodes 400] [--seed 77]
+        [--out FILE.md]
 
 Runs the model's policy with the config's exploration noise in the config's training env (its env keywords, its
 batch of robots; no updates), stores the episodes in a replay buffer that sums each step's Monte-Carlo return to the

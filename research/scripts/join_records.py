@@ -40,8 +40,8 @@ def join(out: Path, parts: list[Path], command: str) -> list[Path]:
             text = json.dumps({"joined_by": command, "parts": {f.name: json.loads(f.read_text()) for f in files}},
                               indent=1) + "\n"
         else:
-            title = f"# {out.name}: {len(files)} records joined\n\nJoined by `{command}`; each part below is the file " \
-                    "named in its heading, as it was written (its headings one level down).\n"
+            title = (f"# {out.name}: {len(files)} records joined\n\nJoined by `{command}`; each part below is "
+                     "the file named in its heading, as it was written (its headings one level down).\n")
             text = title + "".join(f"\n## `{f.name}`\n\n{demoted(f.read_text()).strip()}\n" for f in files)
         read += files
         out.with_suffix(suffix).write_text(text)

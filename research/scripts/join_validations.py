@@ -28,7 +28,8 @@ def main() -> int:
     joined = join_validations(json.loads(args.first.read_text()), json.loads(args.rest.read_text()))
     protocol = ValidationProtocol.from_record(joined["protocol"])
     commands = ("Commands: " + " and ".join(f"`{c}`" for c in joined["commands"])
-                + f", joined by `python research/scripts/join_validations.py {args.first} {args.rest} --out {args.out}`")
+                + ", joined by `python research/scripts/join_validations.py"
+                + f" {args.first} {args.rest} --out {args.out}`")
     text = validation_markdown(joined["models"], protocol, commands, joined["chosen"])
     args.out.write_text(text)
     args.out.with_suffix(".json").write_text(json.dumps(joined, indent=1))

@@ -79,7 +79,8 @@ def main() -> None:
             json_path.write_text(json.dumps({"plume_config": PlumeConfig().to_dict(),
                                              "runs": list(runs.values())}, indent=1))
             md_path.write_text(markdown(list(runs.values()), "python research/scripts/calibrate.py --methods moth "
-                                        "bayesian surge-cast infotaxis zigzag --zetas 2 3 4 5 6 --episodes 100 --seed 2024"))
+                                        "bayesian surge-cast infotaxis zigzag --zetas 2 3 4 5 6 --episodes 100 "
+                                        "--seed 2024"))
 
 
 if __name__ == "__main__":

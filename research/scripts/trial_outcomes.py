@@ -2,8 +2,8 @@
 
     python research/scripts/trial_outcomes.py RESULT.json [RESULT.json ...] [--x-range 0 100] [--y-range -50 50]
     python research/scripts/trial_outcomes.py A.json --versus B.json   # the same trials of two methods, side by side
-    python research/scripts/trial_outcomes.py A.json --positions-at 10 20 30 40   # where the robots are in the first 40 s
-    python research/scripts/trial_outcomes.py A.json --failures   # each failed trial: where it came closest, how far upwind
+    python research/scripts/trial_outcomes.py A.json --positions-at 10 20 30 40  # robots' places at 10-40 s
+    python research/scripts/trial_outcomes.py A.json --failures  # each failed trial: closest approach, upwind reach
 
 Per file: successes; the outcomes (found, timeout, left_area); the trials that never detected odour; which wall
 each exit crossed; and, over the successful trials, the mean time of the first detection, the straight-line

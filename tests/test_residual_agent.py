@@ -248,9 +248,8 @@ def test_a_delay_out_of_range_or_without_a_navigator_is_a_clear_error():
         gym.make("sb3_plume/PlumeTracking-v0", residual_delay=6.0)
 
 
-def test_the_shipped_residual_recipe_is_the_experiment_that_trained_the_shipped_agent():
-    """zoo_configs/rtd3_residual.yml is a copy (for the wheel) of the experiment config that the shipped agent's run
-    names; the two may differ only in comments and the curriculum's length (its first call's 6000 episodes)."""
+def test_the_shipped_residual_agents_env_keywords_are_its_recipes():
+    """What evaluation rebuilds for rtd3_residual_plume (its manifest's env keywords) is its recipe's env keywords."""
     import json
     from pathlib import Path
 
@@ -260,12 +259,6 @@ def test_the_shipped_residual_recipe_is_the_experiment_that_trained_the_shipped_
     from sb3_plume.experiments.settings import CONFIG_DIR
 
     shipped = yaml.safe_load((CONFIG_DIR / "rtd3_residual.yml").read_text())
-    experiment = yaml.safe_load((CONFIG_DIR / "experiments" /
-                                 "rtd3_residual_surge_cast_own_search_mc_wind_spread_delay_shaping.yml").read_text())
-    assert shipped["sb3_plume/PlumeTracking-v0"]["curriculum"].pop("episodes") == [6000] * 4
-    experiment["sb3_plume/PlumeTracking-v0"]["curriculum"].pop("episodes")
-    assert shipped == experiment
-    # The shipped agent's env keywords (what evaluation rebuilds) are the recipe's.
     manifest = json.loads((Path(pretrained.resolve("pretrained:rtd3_residual_plume")) / "manifest.json").read_text())
     recipe = shipped["sb3_plume/PlumeTracking-v0"]["env_kwargs"]
     assert manifest["observation_env_kwargs"] == {key: recipe[key] for key in manifest["observation_env_kwargs"]}

@@ -15,7 +15,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def summarise_runs():
-    spec = importlib.util.spec_from_file_location("summarise_runs", ROOT / "scripts" / "summarise_runs.py")
+    spec = importlib.util.spec_from_file_location("summarise_runs", ROOT / "research" / "scripts" / "summarise_runs.py")
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module

@@ -1,5 +1,5 @@
 """The validation protocol's runs in parts: ``--first-trial`` runs the rest of a shorter run, and
-scripts/join_validations.py joins the two into what one run of all the trials gives."""
+research/scripts/join_validations.py joins the two into what one run of all the trials gives."""
 
 from __future__ import annotations
 
@@ -40,7 +40,8 @@ def test_a_run_completed_later_and_joined_equals_one_run_of_all_trials(tmp_path)
     assert rest["protocol"]["first_trial"] == 3
     assert "trials 3 to 3 of every cell" in (tmp_path / "rest.md").read_text()
     joined_md = tmp_path / "joined.md"
-    proc = subprocess.run([sys.executable, str(ROOT / "scripts" / "join_validations.py"), str(tmp_path / "first.json"),
+    script = ROOT / "research" / "scripts" / "join_validations.py"
+    proc = subprocess.run([sys.executable, str(script), str(tmp_path / "first.json"),
                            str(tmp_path / "rest.json"), "--out", str(joined_md)],
                           capture_output=True, text=True, timeout=120, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr

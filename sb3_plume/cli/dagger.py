@@ -18,8 +18,8 @@ OUT/model.zip, OUT/round<i>.zip after every round and OUT/dagger.json (settings,
 command with every option spelled out). ``--exit-weight W`` weights the last ``--exit-window`` steps of every
 rollout that left the area W times (:func:`~sb3_plume.imitation.dagger.exit_reweight`). Evaluate with
 ``sb3_plume evaluate --method dagger --model OUT/model.zip``; export weights-only with ``sb3_plume export``.
-``scripts/dagger_navigator.py`` is the same job with the defaults of the earlier imitation experiments (every
-recorded command of ``results/experiments/imitation`` still means what it meant).
+``research/scripts/dagger_navigator.py`` is the same job with the defaults of the earlier imitation experiments (every
+recorded command of ``research/records/imitation`` still means what it meant).
 """
 
 from __future__ import annotations
@@ -51,7 +51,7 @@ SHIPPED_RECIPE: dict[str, Any] = {
     "exit_weight": 10.0,
     "exit_window": 30,
 }
-#: The defaults of ``scripts/dagger_navigator.py``, which the earlier experiments' recorded commands rely on.
+#: The defaults of ``research/scripts/dagger_navigator.py``, which the earlier experiments' recorded commands rely on.
 PROBE_DEFAULTS: dict[str, Any] = {
     "method": "surge-cast",
     "expert_kwargs": None,
@@ -88,8 +88,8 @@ def add_arguments(parser: argparse.ArgumentParser, defaults: dict[str, Any]) -> 
     parser.add_argument("--wind-angle-range", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
                         help="turn the mean wind by an angle drawn per episode (degrees)")
     parser.add_argument("--max-episode-seconds", type=float, default=defaults["max_episode_seconds"], metavar="S",
-                        help="time limit of the rollouts in s (scripts/dagger_navigator.py leaves it unset: the "
-                             "config's)")
+                        help="time limit of the rollouts in s (research/scripts/dagger_navigator.py leaves it unset: "
+                             "the config's)")
     parser.add_argument("--iterations", type=int, default=defaults["iterations"], help="DAgger rounds after round 0")
     parser.add_argument("--episodes", type=int, default=defaults["episodes"], help="rollouts per round")
     parser.add_argument("--steps", type=int, default=defaults["steps"], help="fitting steps per round")

@@ -34,7 +34,7 @@ def add_parser(subparsers) -> None:
     parser.add_argument("--seed", type=int, default=VALIDATION_SEED, help="first trial seed")
     parser.add_argument("--first-trial", type=int, default=0,
                         help="run trials FIRST_TRIAL.. of every cell: the rest of a shorter run, to be joined to it "
-                        "with scripts/join_validations.py")
+                        "with research/scripts/join_validations.py")
     parser.add_argument("--source", nargs=2, type=float, default=None, metavar=("X", "Y"),
                         help="a fixed source (m) instead of a random one per trial (random starts stay)")
     parser.add_argument("--downwind-starts", action="store_true",

@@ -38,7 +38,7 @@ MAX_SKIPPED_EPISODES = 1000
 #: Observation size with ``observe_position`` (eq. 2's five components and the scaled position).
 OBSERVATION_SIZE_WITH_POSITION = 7
 #: Time constant (s) of the running average behind ``observe_wind_spread``: long enough that a minute of readings
-#: tells zeta = 2 from zeta = 5 in most episodes (scripts/wind_spread_by_zeta.py: medians 0.10 and 0.42 rad at
+#: tells zeta = 2 from zeta = 5 in most episodes (research/scripts/wind_spread_by_zeta.py: medians 0.10 and 0.42 rad at
 #: 60 s, AUC 0.94), short enough to say something in the first half-minute.
 WIND_SPREAD_SECONDS = 40.0
 #: Half-angle (rad) of the cone around the mean wind, seen from the source, that a downwind start is drawn in

@@ -56,7 +56,8 @@ def plot_trajectories(spec: PolicySpec, config: EvaluationConfig, out: str | Pat
     return records
 
 
-#: ``format`` of a training-curve file (``scripts/summarise_runs.py --curves``): per stage, one 0/1 per episode.
+#: ``format`` of a training-curve file (``research/scripts/summarise_runs.py --curves``): per stage, one 0/1 per
+#: episode.
 CURVE_FORMAT = "sb3_plume-training-curve-1"
 
 

@@ -52,7 +52,7 @@ class CurriculumOptions:
     """The config's ``curriculum:`` section: how the stages follow one another (read by ``sb3_plume train``).
 
     The paper's curriculum (all defaults) starts every stage with an empty replay buffer and random actions, and
-    forgets the easy turbulence on the way (docs/experiments/rl_recipe.md). These options keep it:
+    forgets the easy turbulence on the way (research/findings/rl_recipe.md). These options keep it:
 
     :param episodes: episodes of stages 1-4, used when ``--episodes`` is not given (None: the paper's 10K each)
     :param keep_replay_buffer: stage k > 1 starts with stage k - 1's replay buffer (saved at its end) instead of

@@ -2,7 +2,7 @@
 
 Cloning a navigator from its own episodes (:mod:`sb3_plume.imitation.demonstrations`) copies it on the
 states it visits, but a copy's small errors take it to states the navigator never visited, where it
-was never taught (the compounding error of behaviour cloning; docs/experiments/imitation.md: cloned
+was never taught (the compounding error of behaviour cloning; research/findings/imitation.md: cloned
 surge-cast finds the source 91/100 times at zeta 2 on the Table and 61/100 at zeta 5, surge-cast 100
 and 94). DAgger (Ross, Gordon & Bagnell 2011) closes that gap: roll out the current policy, ask the
 expert what it would have done at every step of those rollouts, add the labelled steps to one growing

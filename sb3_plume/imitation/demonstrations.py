@@ -34,7 +34,7 @@ class DemonstrationSettings:
 
     :param method: hand-coded navigator (one of ``NAVIGATOR_METHODS``; surge-cast's upwind surges and
         growing casts are a function of the observation the agent gets, so a policy can represent them;
-        cloning them from episodes alone did not reproduce them on the Table protocol, docs/experiments/imitation.md)
+        cloning them from episodes alone did not reproduce them on the Table protocol, research/findings/imitation.md)
     :param episodes: episodes collected at the start of every stage
     :param pretrain_steps: updates on demonstrations alone before the stage's first episode
         (:meth:`~sb3_plume.recurrent_td3.RecurrentTD3.pretrain_on_demonstrations`)

@@ -14,7 +14,7 @@ corner, both cast sides lead out and the robot can still leave (2 of 150 validat
 source near the upwind wall.
 
 ``overshoot_cast`` (off by default; needs ``wall_margin``) handles the walled navigator's commonest failure at
-zeta 5 (``docs/experiments/navigators.md``): a surge that passes the source 3-8 m to its side runs on to the upwind
+zeta 5 (``research/findings/navigators.md``): a surge that passes the source 3-8 m to its side runs on to the upwind
 wall, and casts that always lean upwind then sweep the odourless strip upwind of the source until time runs
 out. Lost at the upwind wall, the robot has passed the source and the plume lies downwind, so from there until
 the next detection the cast legs lean ``overshoot_cast`` rad downwind instead.

@@ -40,7 +40,7 @@ class RDPG(RecurrentTD3):
         instead of recomputing it after the critic step (one RNN pass fewer per update)
     :param actor_regularization: Weight of a penalty on the squared pre-tanh actions in the actor loss
         (0: none, the paper). A saturated tanh has no gradient, so an actor pushed to +-1 early stays
-        there; on the plume task that is circling in place (``zoo_configs/rtd3_fast.yml`` uses 1e-3)
+        there; on the plume task that is circling in place (``research/configs/rtd3_fast.yml`` uses 1e-3)
     :param sequence_length: ``None``: whole episodes; W: training windows of at most W loss steps
         (see ``RecurrentTD3``)
     :param burn_in: Steps replayed before each window without loss (with ``sequence_length``)

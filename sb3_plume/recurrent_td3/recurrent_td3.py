@@ -111,7 +111,7 @@ class RecurrentTD3(TD3):
         RNN pass fewer per update; the actor then sees a memory one critic step old)
     :param actor_regularization: Weight of a penalty on the squared pre-tanh actions in the actor loss
         (0: none, the paper). A saturated tanh has no gradient, so an actor pushed to +-1 early stays
-        there; on the plume task that is circling in place (``zoo_configs/rtd3_fast.yml`` uses 1e-3)
+        there; on the plume task that is circling in place (``research/configs/rtd3_fast.yml`` uses 1e-3)
     :param sequence_length: ``None``: replay whole episodes from their zero memory (the paper,
         pomdp-baselines). An integer W: replay training windows of at most W loss steps, drawn so that
         every stored transition is equally likely to be trained on (see ``EpisodicReplayBuffer``);

@@ -22,7 +22,7 @@ TOP = ("sb3_plume", "zoo_configs", "results", "research", "docs", "scripts", "be
 WORD = re.compile(r"(?<![\w/.$-])((?:" + "|".join(re.escape(t) for t in TOP) + r")/[\w./{},*-]*[\w}/])")
 LINK = re.compile(r"\]\(([^)\s]+)\)")
 PLACEHOLDER = re.compile(r"(?:^|[/_.-])[A-Z][A-Z0-9]+(?:$|[/_.-])|<[^>]*>|-v\d+$")
-WRITTEN = re.compile(r"(?:--out|--json|--output)[ =]+(\S+)|output \(default: (\S+?)\)")
+WRITTEN = re.compile(r"(?:--out|--json|--output)[ =]+([\w./-]*[\w/])|output \(default: ([\w./-]*[\w/])\)")
 
 
 def documents() -> list[Path]:
@@ -33,7 +33,15 @@ def documents() -> list[Path]:
 
 
 def expand(word: str) -> list[str]:
-    """``a_{x,y}.md`` -> ``a_x.md``, ``a_y.md`` (nested alternatives too)."""
+    """``a_{x,y}.md`` -> ``a_x.md``, ``a_y.md`` (nested alternatives too); ``a.md,b.md`` -> both."""
+    if "," in re.sub(r"\{[^{}]*\}", "", word):
+        depth, parts, start = 0, [], 0
+        for i, char in enumerate(word):
+            depth += {"{": 1, "}": -1}.get(char, 0)
+            if char == "," and depth == 0:
+                parts.append(word[start:i])
+                start = i + 1
+        return [p for part in parts + [word[start:]] for p in expand(part)]
     match = re.search(r"\{([^{}]*)\}", word)
     if match is None:
         return [word]
@@ -47,7 +55,7 @@ def exists(word: str) -> bool:
 
 def dangling(text: str, folder: Path) -> list[str]:
     """The paths named in ``text`` (a file in ``folder``) that do not exist, each once."""
-    written = {w.strip("`'\"") for pair in WRITTEN.findall(text) for w in pair if w}
+    written = {w for pair in WRITTEN.findall(text) for w in pair if w}
     missing = []
     for word in WORD.findall(text):
         if PLACEHOLDER.search(word) or word in written:

@@ -1,5 +1,5 @@
-"""Every repository path that the docs, the results and research indexes, the shipped agents' READMEs and the kept
-scripts name exists.
+"""Every repository path that the docs, the results and research indexes, the research findings, the shipped
+agents' READMEs and the kept scripts name exists.
 
 What counts as a path: a word that starts with a top-level folder of the repository (``sb3_plume/``, ``docs/``,
 ``research/`` ...) and every relative Markdown link. Left out, by rule: words with a placeholder in capitals or angle
@@ -27,6 +27,7 @@ WRITTEN = re.compile(r"(?:--out|--json|--output)[ =]+([\w./-]*[\w/])|output \(de
 
 def documents() -> list[Path]:
     named = [ROOT / "README.md", ROOT / "research" / "README.md", ROOT / "results" / "README.md"]
+    named += sorted((ROOT / "research" / "findings").glob("*.md"))
     named += sorted((ROOT / "docs").rglob("*.md")) + sorted((ROOT / "sb3_plume" / "pretrained").glob("*/README.md"))
     named += sorted((ROOT / "scripts").glob("*.sh")) + sorted((ROOT / "scripts").glob("*.py"))
     return named

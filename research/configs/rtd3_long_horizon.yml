@@ -1,7 +1,7 @@
 # Recurrent TD3 as zoo_configs/rtd3.yml, with one change: gamma = 0.99 instead of the paper's 0.9.
 # Why: with gamma = 0.9 the +100 of reaching the source is worth 100 * 0.9^k, i.e. nothing beyond ~30 steps,
 # while +1 per detection rewards staying in the plume; at our budget (1.5K episodes per stage) both rtd3 and
-# td3 with gamma = 0.9 learned to circle in place (0/20 successes, see results/training_runs.md).
+# td3 with gamma = 0.9 learned to circle in place (0/20 successes, see research/records/training_runs.md).
 # Read by `sb3_plume train --algo rtd3` (the curriculum) and by `python -m sb3_plume.zoo train --algo rtd3`
 # (one run at the zeta of env_kwargs). Units: one agent step = 1 s (the paper's T = 200 s is 200 steps).
 sb3_plume/PlumeTracking-v0:

@@ -2,7 +2,7 @@
 # augmentation: every sampled window is reflected about the wind axis (y -> -y) with probability 1/2, so the
 # crosswind velocity vy, the crosswind wind uy and the turn change sign. The training world (source (20, 0),
 # wind (1, 0) m/s, walls at y = +-50 m, uniform starts) is symmetric about y = 0, so the reflected window is
-# as likely as the original; the shipped agent's lost-plume robots drift to one wall (results/failure_modes_zeta5.png).
+# as likely as the original; the shipped agent's lost-plume robots drift to one wall (research/records/evaluation/failure_modes_zeta5.png).
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy

@@ -19,9 +19,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 TOP = ("sb3_plume", "zoo_configs", "results", "research", "docs", "scripts", "benchmarks", "examples", "tests", ".ci")
-WORD = re.compile(r"(?<![\w/.$-])((?:" + "|".join(re.escape(t) for t in TOP) + r")/[\w./{},*-]*[\w}/])")
+WORD = re.compile(r"(?<![\w/.$-])((?:" + "|".join(re.escape(t) for t in TOP) + r")/[\w./{},*<>-]*[\w}/>])")
 LINK = re.compile(r"\]\(([^)\s]+)\)")
-PLACEHOLDER = re.compile(r"(?:^|[/_.-])[A-Z][A-Z0-9]+(?:$|[/_.-])|<[^>]*>|-v\d+$")
+PLACEHOLDER = re.compile(r"(?:^|[/_.-])(?!README\b|LICENSE\b)[A-Z][A-Z0-9]*(?:$|[/_.-])|<[^>]*>|-v\d+$")
 WRITTEN = re.compile(r"(?:--out|--json|--output)[ =]+([\w./-]*[\w/])|output \(default: ([\w./-]*[\w/])\)")
 
 

@@ -143,8 +143,9 @@ def test_shipped_configs_are_valid() -> None:
         assert hp["gamma"] == 0.9
         if algo != "ppo_lstm":
             assert hp["noise_std"] == pytest.approx(10 / 90, abs=1e-3) and hp["tau"] == 0.01
-    # Every variant config (and experiment config) loads for the algorithm it is named after.
-    for path in sorted([*CONFIG_DIR.glob("*.yml"), *CONFIG_DIR.glob("experiments/*.yml")]):
+    # Every shipped config loads for the algorithm it is named after (the research configs, research/configs/,
+    # ran at commit b64228b).
+    for path in sorted(CONFIG_DIR.glob("*.yml")):
         algo = next(a for a in sorted(ALGORITHMS, key=len, reverse=True) if path.stem.startswith(a))
         assert load_hyperparams(path, algo)["policy"]
 

@@ -19,7 +19,7 @@ cli="$work/venv/bin/sb3_plume"
 test -f run/stage1/model.zip
 "$cli" dagger --out dagger --iterations 0 --episodes 2 --steps 2 --batch-size 2 --max-episode-seconds 60
 test -f dagger/model.zip && grep -q '"command": "sb3_plume dagger' dagger/dagger.json
-"$cli" validate run/stage1/model.zip --episodes 2 --zetas 2 --workers 1 --out validation.md
+"$cli" validate run/stage1/model.zip --episodes 2 --zetas 2 --workers 1  # --out: its default, ./validation.md
 grep -q 'Chosen' validation.md
 "$cli" export run my_agent --stage 1
 "$cli" export dagger my_dagger_agent

@@ -90,3 +90,15 @@ def test_a_joined_file_joined_again_names_every_command_that_made_its_trials():
     twice = join_validations(join_validations(run(0, 2), run(2, 2)), run(4, 3))
     assert twice["commands"] == ["validate --first-trial 0", "validate --first-trial 2", "validate --first-trial 4"]
     assert twice["models"][0]["cells"]["zeta = 2"]["outcomes"] == [1, 0, 1, 0, 1, 0, 0]
+
+
+def test_validate_with_its_default_out_writes_into_an_empty_current_folder(tmp_path, monkeypatch):
+    """A user's first ``sb3_plume validate MODEL`` runs from wherever they are: no results/ folder needed."""
+    monkeypatch.chdir(tmp_path)
+    assert main(["validate", NAVIGATOR, "--method", "surge-cast", "--zetas", "2", "--episodes", "1",
+                 "--workers", "1"]) == 0
+    assert "Chosen" in (tmp_path / "validation.md").read_text()
+    assert json.loads((tmp_path / "validation.json").read_text())["chosen"] == NAVIGATOR
+    nested = tmp_path / "new" / "folder" / "v.md"
+    assert main(["validate", NAVIGATOR, "--method", "surge-cast", "--zetas", "2", "--episodes", "1",
+                 "--workers", "1", "--out", str(nested)]) == 0 and nested.is_file()

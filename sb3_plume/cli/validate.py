@@ -2,10 +2,11 @@
 
     sb3_plume validate runs/seed0/stage4/model.zip runs/seed1/stage4/model.zip [--method rtd3] [--zetas 2 5]
         [--wind-angles 0 20 -20] [--episodes 600] [--seed 20000] [--first-trial 0] [--downwind-starts]
-        [--out results/validation.md]
+        [--out validation.md]
 
 The protocol is :mod:`sb3_plume.experiments.validation`: agents are chosen here, and only then evaluated on the
-Table protocol (``sb3_plume tables``), which reports them. Writes the Markdown table and a JSON beside it.
+Table protocol (``sb3_plume tables``), which reports them. Writes the Markdown table and a JSON beside it
+(``--out``: in the current folder unless told otherwise; missing parent folders are created).
 """
 
 from __future__ import annotations
@@ -41,7 +42,8 @@ def add_parser(subparsers) -> None:
                         help="draw every start downwind of its source, within 45 deg of the mean wind (the Table "
                              "start's kind of place, drawn at random)")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
-    parser.add_argument("--out", type=Path, default=Path("results/validation.md"), help="Markdown output")
+    parser.add_argument("--out", type=Path, default=Path("validation.md"),
+                        help="Markdown output (its folder is created if missing); the JSON goes beside it")
     parser.set_defaults(func=run)
 
 
@@ -59,8 +61,6 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--episodes {args.episodes}: must be a number of trials >= 1")
     if args.first_trial < 0:
         raise ValueError(f"--first-trial {args.first_trial}: must be a trial number >= 0")
-    if not args.out.parent.is_dir():
-        raise FileNotFoundError(f"directory {str(args.out.parent)!r} for --out does not exist")
     protocol = ValidationProtocol(tuple(args.zetas), tuple(args.wind_angles), args.episodes, args.seed,
                                   None if args.source is None else tuple(args.source), args.first_trial,
                                   args.downwind_starts)
@@ -73,6 +73,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"| `{model}` | {format_cells(cells)} |", flush=True)
     chosen = min(entries, key=lambda e: selection_score(e["cells"]))["model"]
     command = "sb3_plume " + " ".join(shlex.quote(a) for a in sys.argv[1:])
+    args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(validation_markdown(entries, protocol, f"Command: `{command}`", chosen))
     args.out.with_suffix(".json").write_text(json.dumps({"command": command, "protocol": protocol.record(),
                                                          "models": entries, "chosen": chosen},

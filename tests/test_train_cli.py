@@ -243,3 +243,45 @@ def test_snapshots_are_kept_after_the_stage_and_load(tmp_path: Path) -> None:
     bad = train("--algo", "td3", "--config", str(config), "--output", str(tmp_path / "bad"), "--stage", "1",
                 "--snapshot-every", "-1", check=False)
     assert bad.returncode == 2 and "snapshot_every=-1" in bad.stderr and "Traceback" not in bad.stderr
+
+
+@pytest.mark.parametrize(("value", "message"), [
+    ("-3", "zeta=-3 (--env-kwarg): not a turbulence in [0, 10], and the curriculum stage sets zeta"),
+    ("5", "zeta=5 (--env-kwarg): the curriculum stage sets zeta (--stage 1: zeta=2, --stage 2: zeta=3"),
+])
+def test_a_zeta_env_kwarg_is_refused_naming_the_stages(tmp_path: Path, capsys, value: str, message: str) -> None:
+    """Each stage sets its own zeta: an --env-kwarg zeta would be overwritten by it without a word."""
+    from sb3_plume.cli.main import main
+
+    out = tmp_path / "run"
+    assert main(["train", "--stage", "1", "--episodes", "2", "--output", str(out), "--no-progress",
+                 "--env-kwarg", f"zeta={value}"]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "zeta_range" in err and not out.exists()
+
+
+@pytest.mark.parametrize(("stage", "item", "message"), [
+    ("1", "max_episode_seconds=abc", "could not convert string to float: 'abc'"),
+    ("1", "threshold=[1, 2]", "not 'list'"),  # a TypeError inside the env, reported as one line too
+    ("all", "max_episode_seconds=-5", "max_episode_seconds=-5.0 is outside the accepted range"),
+])
+def test_a_bad_env_kwarg_fails_before_any_stage_trains(tmp_path: Path, capsys, stage: str, item: str,
+                                                       message: str) -> None:
+    from sb3_plume.cli.main import main
+
+    out = tmp_path / "run"
+    assert main(["train", "--algo", "td3", "--config", str(small_config("td3", tmp_path)), "--stage", stage,
+                 "--episodes", "2", "--output", str(out), "--no-progress", "--env-kwarg", item]) == 2
+    err = capsys.readouterr().err
+    assert f"stage 1's env does not accept its keywords (--env-kwarg {item.split('=')[0]}=" in err and message in err
+    assert not (out / "stage1").exists()
+
+
+def test_resume_with_nothing_to_resume_says_so(tmp_path: Path) -> None:
+    config, out = small_config("td3", tmp_path), tmp_path / "run"
+    done = train("--algo", "td3", "--config", str(config), "--output", str(out), "--episodes", "2", "--stage", "1",
+                 "--eval-episodes", "0", "--resume")
+    assert f"--resume: nothing to resume in {out}" in done.stderr and (out / "stage1" / "model.zip").is_file()
+    again = train("--algo", "td3", "--config", str(config), "--output", str(out), "--episodes", "2", "--stage", "1",
+                  "--eval-episodes", "0", "--resume")
+    assert "nothing to resume" not in again.stderr and "stage 1 already finished" in again.stderr

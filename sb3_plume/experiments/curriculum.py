@@ -92,6 +92,33 @@ def _json_safe(value: Any) -> Any:
     return value
 
 
+def stage_env_kwargs(settings: TrainSettings, stage: int, config_env_kwargs: dict[str, Any],
+                     options: CurriculumOptions) -> dict[str, Any]:
+    """The env keywords of stage ``stage`` (its zeta aside): the config's, the earlier zetas the curriculum
+    replays, then the call's ``env_overrides``."""
+    env_kwargs = dict(config_env_kwargs)
+    if stage > 1 and options.replay_earlier_zetas > 0:
+        env_kwargs.update(replay_zetas=list(STAGE_ZETAS[:stage - 1]),
+                          replay_zeta_probability=float(options.replay_earlier_zetas))
+    env_kwargs.update(settings.env_overrides)
+    return env_kwargs
+
+
+def check_stage_envs(settings: TrainSettings, hyperparams: dict[str, Any]) -> None:
+    """Build the env of every stage of ``settings`` once, so that a bad env keyword fails before any stage trains
+    (``ValueError`` naming the keywords and the env's reason), not after the stages before it."""
+    options = CurriculumOptions.from_config(hyperparams.get("curriculum"))
+    _, config_env_kwargs, n_envs = split_hyperparams(hyperparams)
+    given = ", ".join(f"{key}={value!r}" for key, value in settings.env_overrides.items())
+    for stage in settings.stages():
+        env_kwargs = stage_env_kwargs(settings, stage, config_env_kwargs, options)
+        try:
+            make_training_env(STAGE_ZETAS[stage - 1], stage_seed(settings, stage), env_kwargs, n_envs).close()
+        except (TypeError, ValueError) as exc:
+            source = f"--env-kwarg {given} on the config's env_kwargs" if given else "the config's env_kwargs"
+            raise ValueError(f"stage {stage}'s env does not accept its keywords ({source}): {exc}") from exc
+
+
 def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any],
                 extra_callbacks: list[BaseCallback] | None = None) -> dict[str, Any]:
     """Train (or resume, or skip when finished) one curriculum stage; return its summary.
@@ -113,11 +140,8 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
                          f"continue it, or choose another --output")
 
     options = CurriculumOptions.from_config(hyperparams.get("curriculum"))
-    kwargs, env_kwargs, n_envs = split_hyperparams(hyperparams)
-    if stage > 1 and options.replay_earlier_zetas > 0:
-        env_kwargs.update(replay_zetas=list(STAGE_ZETAS[:stage - 1]),
-                          replay_zeta_probability=float(options.replay_earlier_zetas))
-    env_kwargs.update(settings.env_overrides)
+    kwargs, config_env_kwargs, n_envs = split_hyperparams(hyperparams)
+    env_kwargs = stage_env_kwargs(settings, stage, config_env_kwargs, options)
     folder.mkdir(parents=True, exist_ok=True)
     seed = stage_seed(settings, stage)
     # The first stage of an --init-from call starts from those weights instead of the previous stage's model.
@@ -360,7 +384,12 @@ def run_training(settings: TrainSettings, extra_callbacks: list[BaseCallback] | 
     hyperparams = load_hyperparams(settings.config_path(), settings.algo)
     if settings.episodes is None:  # the config's curriculum gives the budget, else the paper's 10K per stage
         settings = replace(settings, episodes=CurriculumOptions.from_config(hyperparams.get("curriculum")).episodes)
+    check_stage_envs(settings, hyperparams)
     out = settings.output_dir()
+    if settings.resume and not any((stage_dir(settings, k) / "summary.json").is_file()
+                                   or latest_checkpoint(stage_dir(settings, k)) is not None for k in settings.stages()):
+        print(f"--resume: nothing to resume in {out} (no checkpoint and no finished stage of this call); "
+              "training from the start", file=sys.stderr)
     out.mkdir(parents=True, exist_ok=True)
     write_json(out / "run.json", _json_safe({"settings": asdict(settings), "hyperparams": hyperparams,
                                              "config": str(settings.config_path())}))

@@ -195,6 +195,8 @@ class TrainSettings:
         for name in ("checkpoint_every", "snapshot_every", "eval_every", "eval_episodes"):
             if getattr(self, name) < 0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0")
+        if "zeta" in self.env_overrides:
+            raise ValueError(stage_zeta_message(self.env_overrides["zeta"]))
         if self.env_overrides:
             from sb3_plume.envs import PlumeTrackingEnv, TaskConfig
 
@@ -213,6 +215,18 @@ class TrainSettings:
                                  f"model .zip, an export folder or pretrained:NAME ({shipped})")
         if not 0.0 <= self.warmup_fraction <= 1.0:
             raise ValueError(f"warmup_fraction={self.warmup_fraction!r} must be between 0 and 1")
+
+
+def stage_zeta_message(zeta: Any) -> str:
+    """Why an env keyword ``zeta`` cannot be set for ``sb3_plume train``: each curriculum stage sets its own."""
+    from sb3_plume.simulator.config import ZETA_MAX
+
+    stages = ", ".join(f"--stage {k}: zeta={z:g}" for k, z in enumerate(STAGE_ZETAS, start=1))
+    valid = isinstance(zeta, int | float) and not isinstance(zeta, bool) and 0.0 <= zeta <= ZETA_MAX
+    bad = "" if valid else f"not a turbulence in [0, {ZETA_MAX:g}], and "
+    return (f"env keyword zeta={zeta!r} (--env-kwarg): {bad}the curriculum stage sets zeta ({stages}); choose "
+            f"the stage with --stage, or draw zeta per episode with --env-kwarg zeta_range=[LOW,HIGH] "
+            f"(0 <= LOW <= HIGH <= {ZETA_MAX:g})")
 
 
 def algorithm_class(algo: str) -> type:

@@ -76,7 +76,7 @@ def protocol_from_args(args: argparse.Namespace, **overrides) -> tuple[PolicySpe
         if model is not None:
             print(f"--model not given: using the shipped agent {model}", file=sys.stderr)
     spec = PolicySpec(args.method, model_path=model, kwargs=kwargs)
-    spec.validate()
+    spec.check()
     settings = dict(
         zeta=args.zeta, mean_wind=tuple(args.mean_wind), max_seconds=args.max_steps, seed=args.seed,
         start=None if args.random_start or args.downwind_start else tuple(args.start),

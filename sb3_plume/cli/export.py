@@ -42,24 +42,25 @@ def run(args: argparse.Namespace) -> int:
 
     if not args.run.is_dir():
         raise FileNotFoundError(f"run folder {str(args.run)!r} does not exist")
+    meta = None
     if (args.run / "dagger.json").is_file():
         algo, method, model_path = "rtd3", "dagger", args.run / "model.zip"
-        lines = dagger_provenance(args.run, args.name)
     elif (args.run / "run.json").is_file():
         meta = json.loads((args.run / "run.json").read_text())
         algo = method = meta["settings"]["algo"]
         model_path = args.run / f"stage{args.stage}" / "model.zip"
-        lines = curriculum_provenance(args.run, args.name, args.stage, meta)
     else:
         raise FileNotFoundError(f"{args.run} holds neither run.json (sb3_plume train) nor dagger.json "
                                 "(sb3_plume dagger)")
     if not model_path.is_file():
         raise FileNotFoundError(f"model {str(model_path)!r} does not exist (--stage {args.stage}?)")
+    model = load_model(algo, str(model_path))  # a damaged model fails first, before the run's records are read
+    lines = (dagger_provenance(args.run, args.name) if meta is None
+             else curriculum_provenance(args.run, args.name, args.stage, meta))
     evaluation = None
     if args.evaluation is not None:  # read and checked before anything is written
         evaluation = json.loads(args.evaluation.read_text())
         table = table_lines(evaluation, method, str(model_path))
-    model = load_model(algo, str(model_path))
     folder = export_policy(model, args.out or default_out(args.name), env_id=PLUME_TRACKING_ID)
     if evaluation is not None:
         lines += ["", *table]

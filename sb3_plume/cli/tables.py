@@ -90,11 +90,11 @@ def run(args: argparse.Namespace) -> int:
         extras.append(ExtraRow(METHOD_NAMES["rtd3"], "rtd3", [end_to_end]))
     for row in extras:
         for path in row.models:
-            PolicySpec(row.method, model_path=path).validate()
-    # Fail before hours of trials: the same checks evaluate() makes (method known, model file present).
+            PolicySpec(row.method, model_path=path).check()
+    # Fail before hours of trials: method known, model file present and loadable.
     for method in args.methods:
         if method not in MODEL_METHODS or method in models:
-            PolicySpec(method, model_path=models.get(method)).validate()
+            PolicySpec(method, model_path=models.get(method)).check()
     runs = regenerate_tables(models, tuple(args.methods), tuple(args.zetas), args.episodes, args.seed, args.workers)
     if extras:
         extra_runs = evaluate_extra_rows(extras, tuple(args.zetas), args.episodes, args.seed, args.workers)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import inspect
 import json
+import pickle
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -126,6 +128,13 @@ class PolicySpec:
             if not Path(path).exists() and not Path(path + ".zip").exists():
                 raise FileNotFoundError(f"model file {self.model_path!r} does not exist")
 
+    def check(self) -> None:
+        """:meth:`validate`, then load the model once: a damaged model fails here (``ValueError`` naming it),
+        before any trial or progress bar starts."""
+        self.validate()
+        if self.method in MODEL_METHODS:
+            load_model(self.method, pretrained.resolve(str(self.model_path)))
+
     def build(self) -> Policy:
         """A fresh policy (loads the model, builds the navigator)."""
         self.validate()
@@ -159,10 +168,32 @@ def navigator_arguments(text: str, where: str, method: str) -> dict[str, Any]:
 
 
 def load_model(method: str, path: str):
-    """Load a saved model with the class that matches ``method`` (imported lazily: torch is slow to import)."""
+    """Load a saved model with the class that matches ``method`` (imported lazily: torch is slow to import).
+
+    A file that is not such a model (damaged, or of another kind) raises ``ValueError`` naming it.
+    """
     import torch
 
     torch.set_num_threads(1)  # one process per core already; more threads only contend
+    if method not in ("td3", "ppo_lstm") or Path(path).is_dir():
+        try:
+            import sb3_plume.recurrent_td3  # noqa: F401
+        except ImportError as exc:
+            raise ValueError(f"method {method!r} needs sb3_plume.recurrent_td3, which is not available: {exc}") from exc
+    try:
+        return _load_model(method, path)
+    except (ValueError, OSError, RuntimeError, KeyError, TypeError, EOFError, pickle.UnpicklingError,
+            zipfile.BadZipFile) as exc:
+        # SB3 words a file that is no zip "Error: the file ... wasn't a zip-file": the CLI adds its own "error:".
+        reason = str(exc).strip().splitlines()[0].removeprefix("Error: ") if str(exc).strip() else ""
+        if isinstance(exc, pickle.UnpicklingError):  # torch's own words advise unpickling untrusted code
+            reason = "its weights are damaged or not a torch state dict (torch.load: UnpicklingError)"
+        elif not isinstance(exc, ValueError | OSError):
+            reason = f"{type(exc).__name__}: {reason}".rstrip(": ")
+        raise ValueError(f"model {path!r} cannot be loaded as a {method} model: {reason}") from exc
+
+
+def _load_model(method: str, path: str):
     if method == "td3" and not Path(path).is_dir():
         from stable_baselines3 import TD3
 
@@ -172,10 +203,8 @@ def load_model(method: str, path: str):
 
         return RecurrentPPO.load(path, device="cpu")
     # A directory is a weights-only export (sb3_plume.recurrent_td3.export): the policy alone, no pickles.
-    try:
-        from sb3_plume.recurrent_td3 import RDPG, RecurrentTD3, load_exported_policy
-    except ImportError as exc:
-        raise ValueError(f"method {method!r} needs sb3_plume.recurrent_td3, which is not available: {exc}") from exc
+    from sb3_plume.recurrent_td3 import RDPG, RecurrentTD3, load_exported_policy
+
     if Path(path).is_dir():
         return load_exported_policy(path, device="cpu")
     return (RDPG if method == "rdpg" else RecurrentTD3).load(path, device="cpu")

@@ -69,7 +69,7 @@ def policy_spec(method: str, model: str) -> PolicySpec:
         spec = PolicySpec(method, kwargs=navigator_arguments(model, "validation", method))
     else:
         spec = PolicySpec(method, model_path=model)
-    spec.validate()
+    spec.check()
     return spec
 
 

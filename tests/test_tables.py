@@ -99,3 +99,34 @@ def test_the_shipped_residual_agent_is_labelled_and_shown_beside_the_end_to_end_
     assert done.returncode == 0, done.stderr
     names = [line.split(" | ")[0] for line in md.read_text().splitlines() if line.startswith("| ")][1:]
     assert names == ["| Recurrent TD3"]
+
+
+def test_tables_json_keeps_each_rows_trials_and_model_and_keep_carries_them(tmp_path):
+    import hashlib
+
+    from sb3_plume import pretrained
+    from sb3_plume.cli.main import main
+
+    first = tmp_path / "first.json"
+    assert main(["tables", "--methods", "surge-cast", "rtd3", "--rtd3", "pretrained:rtd3_plume", "--zetas", "2",
+                 "--episodes", "3", "--workers", "1", "--extra", "Two seeds=rtd3:pretrained:rtd3_plume,"
+                 "pretrained:rtd3_plume", "--out", str(tmp_path / "first.md"), "--json", str(first)]) == 0
+    rows = {r.get("label", r["method"]): r for r in json.loads(first.read_text())["runs"]}
+    navigator, agent, seeds = rows["surge-cast"], rows["rtd3"], rows["Two seeds"]
+    for row in (navigator, agent):
+        trials = row["trials"]
+        assert len(trials["outcome"]) == len(trials["end_time"]) == 3
+        assert sum(o == "found" for o in trials["outcome"]) == row["successes"]
+        assert all((s is None) == (o != "found") for o, s in zip(trials["outcome"], trials["search_time"]))
+    assert "model" not in navigator  # a navigator with its recorded parameters
+    weights = (pretrained.path("rtd3_plume") / "policy.pt").read_bytes()
+    assert agent["model"] == {"model": "pretrained:rtd3_plume", "weights_sha256": hashlib.sha256(weights).hexdigest()}
+    # The same agent on the same trial seed gives the same trials, row after row.
+    assert [s["model"] for s in seeds["seeds"]] == [agent["model"]] * 2
+    assert [s["trials"] for s in seeds["seeds"]] == [agent["trials"]] * 2
+    kept = tmp_path / "kept.json"
+    assert main(["tables", "--methods", "--zetas", "2", "--episodes", "3", "--keep", str(first),
+                 "--out", str(tmp_path / "kept.md"), "--json", str(kept)]) == 0
+    again = {r.get("label", r["method"]): r for r in json.loads(kept.read_text())["runs"]}
+    for name, row in rows.items():
+        assert {k: v for k, v in again[name].items() if k != "kept_from"} == row, name

@@ -7,7 +7,9 @@ next to the paper's.
 
 from __future__ import annotations
 
+import hashlib
 import json
+import math
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,7 +17,7 @@ from typing import Any
 
 from sb3_plume import pretrained
 from sb3_plume.experiments.aggregate import SeedStatistics, seed_statistics
-from sb3_plume.experiments.evaluation import EvaluationConfig, EvaluationResult, evaluate
+from sb3_plume.experiments.evaluation import EvaluationConfig, EvaluationResult, TrialRecord, evaluate
 from sb3_plume.experiments.policies import MODEL_METHODS, NAVIGATOR_METHODS, PolicySpec, navigator_arguments
 
 #: Tables I (zeta = 2) and II (zeta = 5) of the paper: successes out of 100, mean and std search time (s).
@@ -39,7 +41,9 @@ class TableRun:
 
     ``label`` names an extra row (e.g. "Recurrent TD3 (paper settings)"); ``seed_results`` holds one
     result per trained seed when the row aggregates several models of one method. ``seed_names`` (rows
-    from ``--runs``) adds a bootstrap interval to the row and one row per seed under it.
+    from ``--runs``) adds a bootstrap interval to the row and one row per seed under it. ``models`` holds the
+    :func:`model_identity` behind each result (``seed_results``' in order, else ``result``'s; None: a navigator
+    with its recorded parameters).
     """
 
     method: str
@@ -50,14 +54,48 @@ class TableRun:
     seed_results: list[EvaluationResult] | None = None
     seed_names: list[str] | None = None
     kept_from: str | None = None
+    models: list[dict[str, Any] | None] | None = None
 
     @property
     def row_name(self) -> str:
         return self.label or METHOD_NAMES.get(self.method, self.method)
 
 
+def model_identity(method: str, model: str | None) -> dict[str, Any] | None:
+    """What a row evaluated: a model's path or ``pretrained:NAME`` with the sha256 of its weights file (an export's
+    ``policy.pt``, a saved model's ``.zip``), or a navigator's JSON arguments; None for a navigator as recorded."""
+    if model is None:
+        return None
+    if method in NAVIGATOR_METHODS:
+        return {"navigator_kwargs": json.loads(model)}
+    from sb3_plume.recurrent_td3.export import WEIGHTS_FILE
+
+    path = Path(pretrained.resolve(model))
+    weights = path / WEIGHTS_FILE if path.is_dir() else path if path.exists() else Path(f"{path}.zip")
+    return {"model": model, "weights_sha256": hashlib.sha256(weights.read_bytes()).hexdigest()}
+
+
+def trial_columns(result: EvaluationResult) -> dict[str, list[Any]]:
+    """The trials of ``result`` in trial order, compactly: outcome, search time (None on failure), end time (s)."""
+    return {"outcome": [t.outcome for t in result.trials], "search_time": [t.search_time for t in result.trials],
+            "end_time": [t.end_time for t in result.trials]}
+
+
+def _summary_trials(summary: dict[str, Any]) -> list[TrialRecord]:
+    """The trials of a tables JSON summary (none in files written before they were kept). The file holds each
+    trial's outcome and times: its pre-search time is NaN here and its first detection unknown (None)."""
+    columns = summary.get("trials") or {"outcome": [], "search_time": [], "end_time": []}
+    start, source = tuple(summary["start"]), tuple(summary["source"])
+    return [TrialRecord(index=k, seed=int(seed), success=outcome == "found", outcome=outcome, search_time=search,
+                        end_time=float(end), presearch_seconds=math.nan, first_detection_time=None, start=start,
+                        source=source)
+            for k, (seed, outcome, search, end) in enumerate(zip(summary["seeds"], columns["outcome"],
+                                                                 columns["search_time"], columns["end_time"],
+                                                                 strict=False))]
+
+
 def _summary_result(summary: dict[str, Any]) -> EvaluationResult:
-    """An EvaluationResult from a tables JSON summary (the trials are not stored there)."""
+    """An EvaluationResult from a tables JSON summary."""
     def pair(value):
         return None if value is None else tuple(value)
 
@@ -67,7 +105,7 @@ def _summary_result(summary: dict[str, Any]) -> EvaluationResult:
         success_rate=float(summary["success_rate"]), mean_search_time=summary["mean_search_time"],
         std_search_time=summary["std_search_time"], seeds=list(summary["seeds"]), start=pair(summary["start"]),
         source=pair(summary["source"]), mean_wind=pair(summary["mean_wind"]), max_seconds=float(summary["max_seconds"]),
-        workers=int(summary["workers"]), wall_seconds=float(summary["wall_seconds"]), trials=[],
+        workers=int(summary["workers"]), wall_seconds=float(summary["wall_seconds"]), trials=_summary_trials(summary),
         diverged=int(summary.get("diverged", 0)))
 
 
@@ -86,9 +124,10 @@ def load_table_runs(json_path: Path | str) -> list[TableRun]:
             seed_results = None if seeds is None else [_summary_result(s) for s in seeds]
             seed_names = None if seeds is None or "name" not in seeds[0] else [s["name"] for s in seeds]
             result = _summary_result(entry) if "successes" in entry else None
+            models = [entry.get("model")] if seeds is None or len(seeds) == 1 else [s.get("model") for s in seeds]
             runs.append(TableRun(entry["method"], float(entry["zeta"]), result, entry.get("skipped"),
                                  entry.get("label"), seed_results, seed_names,
-                                 entry.get("kept_from", data["command"])))
+                                 entry.get("kept_from", data["command"]), models))
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise ValueError(f"{str(json_path)!r} is not a tables JSON written by `sb3_plume tables --json` "
                          f"({type(exc).__name__}: {exc})") from exc
@@ -167,7 +206,8 @@ def evaluate_extra_rows(rows: list[ExtraRow], zetas: tuple[float, ...], episodes
                         if row.method in NAVIGATOR_METHODS else PolicySpec(row.method, model_path=path))
                 results.append(evaluate(spec, config, method=row.method))
             runs.append(TableRun(row.method, zeta, results[0] if len(results) == 1 else None, label=row.label,
-                                 seed_results=results, seed_names=row.seed_names))
+                                 seed_results=results, seed_names=row.seed_names,
+                                 models=[model_identity(row.method, path) for path in row.models]))
     return runs
 
 
@@ -229,7 +269,8 @@ def regenerate_tables(
                                       keep_trajectories=False)
             # A shipped agent that its method's name would misdescribe is named by its own label.
             runs.append(TableRun(method, zeta, evaluate(spec, config, method=method),
-                                 label=pretrained.label(models.get(method, ""))))
+                                 label=pretrained.label(models.get(method, "")),
+                                 models=[model_identity(method, models.get(method))]))
     return runs
 
 
@@ -300,8 +341,34 @@ def tables_markdown(runs: list[TableRun], command: str, notes: str | None = None
     return "\n".join(lines)
 
 
+def compact_json(value: Any, indent: str = "") -> str:
+    """``value`` as indented JSON, with each list of plain values (trial seeds, per-trial columns) on one line."""
+    inner = indent + "  "
+    if isinstance(value, dict) and value:
+        items = [f"{inner}{json.dumps(str(key))}: {compact_json(item, inner)}" for key, item in value.items()]
+        return "{\n" + ",\n".join(items) + "\n" + indent + "}"
+    if isinstance(value, list) and any(isinstance(item, dict | list) for item in value):
+        return "[\n" + ",\n".join(inner + compact_json(item, inner) for item in value) + "\n" + indent + "]"
+    return json.dumps(value)
+
+
+def _result_entry(result: EvaluationResult, model: dict[str, Any] | None) -> dict[str, Any]:
+    """A result's summary, its model's identity and its trials, as the tables JSON holds them."""
+    entry = result.to_dict()
+    entry.pop("trials")
+    if model is not None:
+        entry["model"] = model
+    entry["trials"] = trial_columns(result)
+    return entry
+
+
 def write_tables(runs: list[TableRun], markdown_path: Path, json_path: Path | None, command: str,
                  notes: str | None = None) -> None:
+    """Write the Markdown tables and, with ``json_path``, every row's summary, model and per-trial outcomes.
+
+    A row of several models (seeds) keeps each model's identity and trials under ``seeds``; a row of one keeps
+    them beside its summary.
+    """
     markdown_path.parent.mkdir(parents=True, exist_ok=True)
     markdown_path.write_text(tables_markdown(runs, command, notes))
     if json_path is not None:
@@ -312,11 +379,16 @@ def write_tables(runs: list[TableRun], markdown_path: Path, json_path: Path | No
                 entry["label"] = run.label
             if run.kept_from is not None:
                 entry["kept_from"] = run.kept_from
+            models = run.models or [None] * len(run.seed_results or [run.result])
             if run.seed_results is not None:
+                several = len(run.seed_results) > 1
                 entry["seeds"] = []
                 for k, result in enumerate(run.seed_results):
-                    summary = result.to_dict()
-                    summary.pop("trials")
+                    if several:
+                        summary = _result_entry(result, models[k])
+                    else:  # its model and trials are the row's own, below
+                        summary = result.to_dict()
+                        summary.pop("trials")
                     if run.seed_names is not None:
                         summary["name"] = run.seed_names[k]
                     entry["seeds"].append(summary)
@@ -324,8 +396,6 @@ def write_tables(runs: list[TableRun], markdown_path: Path, json_path: Path | No
                     entry["over_seeds"] = {name: None if stats is None else stats.to_dict()
                                            for name, stats in seed_aggregates(run.seed_results).items()}
             if run.result is not None:
-                summary = run.result.to_dict()
-                summary.pop("trials")
-                entry.update(summary)
+                entry.update(_result_entry(run.result, models[0]))
             data.append(entry)
-        json_path.write_text(json.dumps({"command": command, "runs": data}, indent=2))
+        json_path.write_text(compact_json({"command": command, "runs": data}) + "\n")

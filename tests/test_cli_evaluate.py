@@ -15,13 +15,22 @@ def run_cli(*args: str, cwd=None) -> subprocess.CompletedProcess:
 
 
 def test_evaluate_writes_json(tmp_path):
-    out = tmp_path / "moth.json"
-    proc = run_cli("evaluate", "--method", "moth", "--zeta", "2", "--episodes", "2", "--max-steps", "60",
-                   "--seed", "3", "--workers", "1", "--no-progress", "--json", str(out))
-    assert proc.returncode == 0, proc.stderr
-    data = json.loads(out.read_text())
-    assert data["method"] == "moth" and data["episodes"] == 2 and data["zeta"] == 2.0 and data["seed"] == 3
-    assert 0.0 <= data["success_rate"] <= 1.0 and len(data["trials"]) == 2
+    """The moth navigator (hand-coded, on the float64 simulator) on trials 0-1 of trial seed 3: both found, in
+    128 and 145 s of 1-s steps; cut to 60 s, neither (the source is 72 m from the start)."""
+    from sb3_plume.experiments.evaluation import trial_seeds
+
+    found = {}
+    for max_steps in ("400", "60"):
+        out = tmp_path / f"moth_{max_steps}.json"
+        proc = run_cli("evaluate", "--method", "moth", "--zeta", "2", "--episodes", "2", "--max-steps", max_steps,
+                       "--seed", "3", "--workers", "1", "--no-progress", "--json", str(out))
+        assert proc.returncode == 0, proc.stderr
+        data = found[max_steps] = json.loads(out.read_text())
+        assert data["method"] == "moth" and data["episodes"] == 2 and data["zeta"] == 2.0 and data["seed"] == 3
+        assert [t["seed"] for t in data["trials"]] == data["seeds"] == trial_seeds(3, 2)
+    assert found["400"]["successes"] == 2 and [t["search_time"] for t in found["400"]["trials"]] == [128.0, 145.0]
+    assert found["60"]["successes"] == 0 and [(t["outcome"], t["end_time"]) for t in found["60"]["trials"]] == [
+        ("timeout", 60.0), ("timeout", 60.0)]
 
 
 @pytest.mark.parametrize("args", [

@@ -20,16 +20,46 @@ def test_at_least_one_agent_is_shipped_with_its_manifest_and_readme():
         assert (folder / "README.md").read_text().strip()
 
 
+#: The method that loads each shipped agent in the evaluation.
+METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_residual_plume": "rtd3", "rtd3_dagger_plume": "dagger",
+             "rtd3_dagger_plume_zeta2to5": "dagger", "rdpg_plume": "rdpg", "td3_plume": "td3"}
+
+
+def test_every_shipped_agent_has_a_method():
+    assert set(METHOD_OF) == set(pretrained.available())
+
+
 @pytest.mark.parametrize("name", pretrained.available())
-def test_shipped_agent_acts_and_runs_through_the_protocol(name):
+def test_shipped_agent_acts_the_same_loaded_directly_and_through_the_evaluation(name):
+    """Twenty seeded observations: ``pretrained.load`` threading its own hidden state gives exactly the actions the
+    evaluation's adapter gives; a recurrent agent's actions depend on that state (reset each step, they differ)."""
     policy = pretrained.load(name)
-    obs = np.zeros((1, *policy.observation_space.shape), dtype=np.float32)  # 5 values, or 7 with the position
-    action, state = policy.predict(obs, state=None, episode_start=np.array([True]), deterministic=True)
-    assert action.shape == (1, 1) and -1.0 <= float(action[0, 0]) <= 1.0
-    config = EvaluationConfig(episodes=2, zeta=2.0, max_seconds=60.0, workers=1, progress=False)
-    method = "td3" if name.startswith("td3") else "rdpg" if name.startswith("rdpg") else "rtd3"
-    result = evaluate(PolicySpec(method, model_path=f"pretrained:{name}"), config, method=method)
-    assert result.episodes == 2 and 0.0 <= result.success_rate <= 1.0
+    adapter = PolicySpec(METHOD_OF[name], model_path=f"pretrained:{name}").build()
+    rng = np.random.default_rng(0)
+    observations = rng.uniform(0.0, 1.0, (20, *policy.observation_space.shape)).astype(np.float32)
+    direct, memoryless, state = [], [], None
+    adapter.reset(observations[0], {})
+    through_evaluation = []
+    for k, obs in enumerate(observations):
+        action, state = policy.predict(obs[None], state=state, episode_start=np.array([k == 0]), deterministic=True)
+        direct.append(float(action[0, 0]))
+        fresh, _ = policy.predict(obs[None], state=None, episode_start=np.array([True]), deterministic=True)
+        memoryless.append(float(fresh[0, 0]))
+        through_evaluation.append(float(adapter.act(obs, {})[0]))
+    assert direct == through_evaluation
+    if name != "td3_plume":  # TD3 has no memory: each action is the observation's alone
+        assert direct[1:] != memoryless[1:]
+    else:
+        assert direct == memoryless
+
+
+@pytest.mark.parametrize("name", pretrained.available())
+def test_shipped_agent_finds_the_source_on_the_first_table_trials(name):
+    """Every shipped agent finds the source in Table trials 0-3 (trial seed 1, zeta 2, 400 s), as
+    results/agent_trials_before.json records (td3_plume's first failure is trial 5)."""
+    config = EvaluationConfig(episodes=4, zeta=2.0, seed=1, workers=1, progress=False, keep_trajectories=False)
+    result = evaluate(PolicySpec(METHOD_OF[name], model_path=f"pretrained:{name}"), config)
+    assert result.successes == 4, [t.outcome for t in result.trials]
 
 
 def test_every_shipped_readme_says_how_the_agent_was_trained():

@@ -117,7 +117,7 @@ def test_tables_json_keeps_each_rows_trials_and_model_and_keep_carries_them(tmp_
         trials = row["trials"]
         assert len(trials["outcome"]) == len(trials["end_time"]) == 3
         assert sum(o == "found" for o in trials["outcome"]) == row["successes"]
-        assert all((s is None) == (o != "found") for o, s in zip(trials["outcome"], trials["search_time"]))
+        assert all((s is None) == (o != "found") for o, s in zip(trials["outcome"], trials["search_time"], strict=True))
     assert "model" not in navigator  # a navigator with its recorded parameters
     weights = (pretrained.path("rtd3_plume") / "policy.pt").read_bytes()
     assert agent["model"] == {"model": "pretrained:rtd3_plume", "weights_sha256": hashlib.sha256(weights).hexdigest()}

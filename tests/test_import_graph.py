@@ -1,9 +1,12 @@
-"""The package's modules import one another without a cycle (function-level imports included)."""
+"""The package's modules import one another without a cycle (function-level imports included), each only from its own
+layer or lower ones."""
 
 from __future__ import annotations
 
 import ast
 from pathlib import Path
+
+import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "sb3_plume"
 
@@ -67,3 +70,55 @@ def test_no_import_cycle_inside_the_package():
 def test_the_cycle_finder_finds_a_planted_cycle():
     assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a", "b", "c", "a"]
     assert find_cycle({"a": {"b"}, "b": set()}) is None
+
+
+#: The package's layers, lowest first: a module imports only from its own layer or lower ones. Top-level helpers
+#: sit where what they import and who imports them puts them: checks and seeding import nothing of the package;
+#: the shipped agents (pretrained) are exports of the algorithm; zoo (rl-zoo3's entry point) and __main__ are
+#: command lines. The package root registers the env and so stands with it.
+LAYERS: tuple[tuple[str, ...], ...] = (
+    ("checks", "seeding"),
+    ("simulator",),
+    ("navigators",),
+    ("envs", ""),
+    ("recurrent_td3", "pretrained"),
+    ("experiments",),
+    ("imitation",),
+    ("cli", "zoo", "__main__"),
+)
+
+
+def layer_of(module: str) -> int:
+    """The index in :data:`LAYERS` of a module's top-level part (``""`` for the package root)."""
+    part = module.split(".")[1] if "." in module else ""
+    for index, parts in enumerate(LAYERS):
+        if part in parts:
+            return index
+    raise LookupError(f"{module}: place its top-level part {part!r} in LAYERS")
+
+
+def upward_imports(graph: dict[str, set[str]]) -> list[str]:
+    """Every import from a lower layer to a higher one, as ``"a (layer) -> b (layer)"``. An import of the package
+    root alone (``from sb3_plume import pretrained`` names it too) is not counted: Python imports it first anyway."""
+    return [f"{module} ({LAYERS[layer_of(module)][0]}) -> {target} ({LAYERS[layer_of(target)][0]})"
+            for module in sorted(graph) for target in sorted(graph[module])
+            if target != "sb3_plume" and layer_of(target) > layer_of(module)]
+
+
+def test_every_module_has_a_layer():
+    for module in import_graph():
+        layer_of(module)
+
+
+def test_no_module_imports_from_a_higher_layer():
+    upward = upward_imports(import_graph())
+    assert not upward, "imports from a lower layer to a higher one:\n" + "\n".join(upward)
+
+
+def test_the_layer_check_finds_a_planted_upward_import():
+    graph = {"sb3_plume.envs.task": {"sb3_plume.simulator", "sb3_plume"},
+             "sb3_plume.experiments.settings": {"sb3_plume.imitation.demonstrations"}}
+    assert upward_imports(graph) == ["sb3_plume.experiments.settings (experiments) -> "
+                                     "sb3_plume.imitation.demonstrations (imitation)"]
+    with pytest.raises(LookupError, match="place its top-level part 'newthing'"):
+        layer_of("sb3_plume.newthing")

@@ -1,52 +1,156 @@
-"""Each shipped agent keeps its behaviour: ten seeded Table-protocol trials per turbulence, pinned.
+"""Each shipped agent keeps its behaviour on the published Table trials (trial seed 1, zeta 2 and 5, 400 s).
 
-The pins were measured with the weights and env of this commit. The success count must not fall, and the mean
-search time stays within 10 % or two standard errors of the measured mean, whichever is wider. Trajectories move
-between CPUs (fp32 kernels differ, e.g. AVX2 vs AVX-512 vs AMX), and in the turbulent plume a trajectory that has
-moved is a fresh draw: one trial more or less solved shifts a mean over 7-8 successes by up to a standard error
-(td3_plume at zeta 5: pinned 7/10 in 123.0 s, as an AMX Xeon gives it; 8/10 in 154.8 s, std 89 s, on an AVX-512
-EPYC). A changed env or weights move it far more. A deliberate change of agent or env re-measures the pins.
+Trajectories depend on the CPU's fp32 kernels (the evaluation runs in fp32 everywhere; bf16 autocast is a training
+option), and in the turbulent plume a trajectory moved by the arithmetic is a fresh draw. So each check is exact
+where the CPU is the one that measured its reference, and a binomial bound elsewhere:
+
+- default (fast): trials 0-9 of each agent and zeta against ``results/agent_trials_before.json`` (every shipped
+  agent's 100 trials, measured on the CPU its ``cpu`` field names). On that CPU (the same model name and native bf16
+  flags) every trial's outcome, search time and end time must be the recorded ones. Elsewhere the success count must
+  be a plausible draw of the recorded success rate (two-sided binomial tail >= ``ALPHA``); times are not checked.
+  Ten trials catch only a collapse that way (an agent that finds the source in most trials finding none): on
+  another CPU, run the slow version.
+- slow (``-m slow``): all 100 trials against the published rows of ``results/tables.json`` (the README's numbers).
+  Rows measured on an AMD EPYC (``PUBLISHED_ON``; results/tables_notes.md) must come out exactly (successes, mean
+  and std search time) on an AMD EPYC: the rows the AVX2-only EPYC measured are reproduced bit for bit on the
+  AVX-512-BF16 EPYC that measured agent_trials_before.json. Other rows, or other CPUs: successes within the binomial
+  bound and the mean search time within ``TIME_ERRORS`` combined standard errors. The agent that is in no Table
+  (``rtd3_dagger_plume_zeta2to5``) is held to agent_trials_before.json's 100 trials by the same rule as the default.
+
+A deliberate change of an agent or of the env re-measures agent_trials_before.json (scripts/agent_trials.py).
 """
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import pytest
 
 from sb3_plume import pretrained
-from sb3_plume.experiments.evaluation import EvaluationConfig, evaluate
+from sb3_plume.experiments.evaluation import EvaluationConfig, EvaluationResult, evaluate
 from sb3_plume.experiments.policies import PolicySpec
 
-#: (agent, method, zeta) -> (successes of 10, mean search time s, or None without successes).
-PINS: dict[tuple[str, str, float], tuple[int, float | None]] = {
-    ("rtd3_residual_plume", "rtd3", 2.0): (10, 86.6),
-    ("rtd3_residual_plume", "rtd3", 5.0): (10, 166.4),
-    ("rtd3_plume", "rtd3", 2.0): (10, 82.7),
-    ("rtd3_plume", "rtd3", 5.0): (8, 138.5),
-    ("rtd3_dagger_plume", "dagger", 2.0): (10, 96.6),
-    ("rtd3_dagger_plume", "dagger", 5.0): (10, 130.6),
-    ("rtd3_dagger_plume_zeta2to5", "dagger", 2.0): (10, 94.8),
-    ("rtd3_dagger_plume_zeta2to5", "dagger", 5.0): (10, 132.1),
-    ("td3_plume", "td3", 2.0): (8, 118.2),
-    ("td3_plume", "td3", 5.0): (7, 123.0),
-    ("rdpg_plume", "rdpg", 2.0): (10, 82.2),
-    ("rdpg_plume", "rdpg", 5.0): (10, 110.9),
-}
+RESULTS = Path(__file__).resolve().parent.parent / "results"
+RECORD = json.loads((RESULTS / "agent_trials_before.json").read_text())
+#: The published trial seed of the Tables.
+TABLE_SEED = 1
+#: The method that loads each shipped agent.
+METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_residual_plume": "rtd3", "rtd3_dagger_plume": "dagger",
+             "rtd3_dagger_plume_zeta2to5": "dagger", "rdpg_plume": "rdpg", "td3_plume": "td3"}
+#: Each agent's row in results/tables.json (its name in the Markdown table) and the CPU that measured it
+#: (results/tables_notes.md: the last command's rows on the AVX2-only AMD EPYC, the kept rows on the Intel Xeon).
+PUBLISHED_ON = {"rtd3_plume": ("Recurrent TD3", "AMD EPYC"),
+                "rtd3_residual_plume": (pretrained.LABELS["rtd3_residual_plume"], "AMD EPYC"),
+                "rtd3_dagger_plume": ("LSTM actor, DAgger from surge-cast (no RL)", "Intel Xeon"),
+                "rdpg_plume": ("RDPG", "Intel Xeon"), "td3_plume": ("TD3", "Intel Xeon")}
+#: Two-sided binomial tail below which a success count is not a draw of the reference rate.
+ALPHA = 1e-3
+#: Combined standard errors within which a mean search time measured on another CPU must fall.
+TIME_ERRORS = 3.0
+FAST_TRIALS = 10
+CELLS = [(name, zeta) for name in sorted(METHOD_OF) for zeta in (2.0, 5.0)]
 
 
-def test_every_shipped_agent_is_pinned():
-    assert {name for name, _, _ in PINS} == set(pretrained.available())
+def cpu_name() -> str:
+    """The CPU's model name and native bf16 flags, as scripts/agent_trials.py records them."""
+    model, flags = "unknown CPU", set()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+            elif line.startswith("flags"):
+                flags = set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    native = [flag for flag in ("amx_bf16", "avx512_bf16") if flag in flags]
+    return f"{model} ({', '.join(native) or 'no native bf16'})"
 
 
-@pytest.mark.parametrize(("name", "method", "zeta"), sorted(PINS))
-def test_shipped_agent_keeps_its_table_behaviour(name, method, zeta):
-    successes, mean_time = PINS[(name, method, zeta)]
-    config = EvaluationConfig(episodes=10, zeta=zeta, seed=0, workers=1, progress=False, keep_trajectories=False)
-    result = evaluate(PolicySpec(method, model_path=f"pretrained:{name}"), config, method=method)
-    assert result.successes >= successes, f"{name} at zeta {zeta}: {result.successes}/10, pinned {successes}/10"
-    if mean_time is not None:
-        standard_error = result.std_search_time / math.sqrt(result.successes)
-        tolerance = max(0.10 * mean_time, 2.0 * standard_error)
-        assert result.mean_search_time == pytest.approx(mean_time, abs=tolerance), \
-            f"{name} at zeta {zeta}: {result.mean_search_time:.1f} s, pinned {mean_time} s +- {tolerance:.1f} s"
+def binomial_tails(successes: int, trials: int, rate: float) -> tuple[float, float]:
+    """P(X <= successes) and P(X >= successes) for X ~ Binomial(trials, rate)."""
+    pmf = [math.comb(trials, k) * rate**k * (1.0 - rate) ** (trials - k) for k in range(trials + 1)]
+    return sum(pmf[:successes + 1]), sum(pmf[successes:])
+
+
+def assert_plausible_count(successes: int, trials: int, reference: int, reference_trials: int, what: str) -> None:
+    """``successes`` of ``trials`` is a plausible draw of the reference rate (shrunk off 0 and 1 by half a trial,
+    so that 100/100 still allows a rare miss)."""
+    rate = (reference + 0.5) / (reference_trials + 1.0)
+    low, high = binomial_tails(successes, trials, rate)
+    assert min(low, high) >= ALPHA / 2, (f"{what}: {successes}/{trials} is not a draw of the reference "
+                                         f"{reference}/{reference_trials} (binomial tails {low:.2g}, {high:.2g})")
+
+
+def run_agent(name: str, zeta: float, episodes: int) -> EvaluationResult:
+    config = EvaluationConfig(episodes=episodes, zeta=zeta, seed=TABLE_SEED, workers=1, progress=False,
+                              keep_trajectories=False)
+    return evaluate(PolicySpec(METHOD_OF[name], model_path=f"pretrained:{name}"), config, method=METHOD_OF[name])
+
+
+def recorded_trials(name: str, zeta: float) -> list[dict]:
+    return RECORD["cells"][f"{name} zeta={zeta:g}"]
+
+
+def assert_as_recorded(result: EvaluationResult, name: str, zeta: float) -> None:
+    """Exact per-trial outcomes on the recording CPU, a plausible success count elsewhere."""
+    recorded = recorded_trials(name, zeta)[:result.episodes]
+    if cpu_name() == RECORD["cpu"]:
+        got = [(t.index, t.outcome, t.search_time, t.end_time) for t in result.trials]
+        assert got == [(r["trial"], r["outcome"], r["search_time"], r["end_time"]) for r in recorded], \
+            f"{name} at zeta {zeta:g}: trials differ from results/agent_trials_before.json ({RECORD['cpu']})"
+    else:
+        full = recorded_trials(name, zeta)
+        assert_plausible_count(result.successes, result.episodes, sum(r["outcome"] == "found" for r in full),
+                               len(full), f"{name} at zeta {zeta:g} on {cpu_name()}")
+
+
+def test_every_shipped_agent_is_recorded_on_the_published_trial_seed():
+    assert set(METHOD_OF) == set(pretrained.available())
+    assert RECORD["seed"] == TABLE_SEED
+    assert {key for key in RECORD["cells"]} == {f"{name} zeta={zeta:g}" for name, zeta in CELLS}
+    assert all(len(trials) == 100 for trials in RECORD["cells"].values())
+
+
+def test_the_binomial_bound_tells_a_draw_from_a_change():
+    assert_plausible_count(97, 100, 100, 100, "a rare miss")
+    with pytest.raises(AssertionError, match="is not a draw"):
+        assert_plausible_count(90, 100, 100, 100, "ten misses")
+    with pytest.raises(AssertionError, match="is not a draw"):
+        assert_plausible_count(0, 10, 61, 100, "td3_plume at zeta 5 collapsed")
+    assert_plausible_count(3, 10, 61, 100, "ten trials tell only a collapse")  # elsewhere the fast check is weak
+
+
+@pytest.mark.parametrize(("name", "zeta"), CELLS)
+def test_shipped_agent_keeps_its_first_table_trials(name, zeta):
+    assert_as_recorded(run_agent(name, zeta, FAST_TRIALS), name, zeta)
+
+
+def published_rows() -> dict[tuple[str, float], EvaluationResult]:
+    from sb3_plume.experiments.tables import load_table_runs
+
+    return {(run.row_name, run.zeta): run.result for run in load_table_runs(RESULTS / "tables.json")
+            if run.result is not None}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("name", "zeta"), CELLS)
+def test_shipped_agent_reproduces_its_published_row(name, zeta):
+    result = run_agent(name, zeta, 100)
+    if name not in PUBLISHED_ON:  # in no Table: its 100 recorded trials
+        assert_as_recorded(result, name, zeta)
+        return
+    row_name, measured_on = PUBLISHED_ON[name]
+    row = published_rows()[(row_name, zeta)]
+    assert (row.seed, row.episodes) == (TABLE_SEED, 100)
+    got = (result.successes, result.mean_search_time, result.std_search_time)
+    if measured_on in cpu_name():
+        assert got == pytest.approx((row.successes, row.mean_search_time, row.std_search_time), abs=1e-9), \
+            f"{name} at zeta {zeta:g} on {cpu_name()}: {got}, published {row_name!r} row measured on {measured_on}"
+        return
+    assert_plausible_count(result.successes, 100, row.successes, 100, f"{name} at zeta {zeta:g} on {cpu_name()}")
+    error = math.hypot(result.std_search_time / math.sqrt(result.successes),
+                       row.std_search_time / math.sqrt(row.successes))
+    assert result.mean_search_time == pytest.approx(row.mean_search_time, abs=TIME_ERRORS * error), \
+        f"{name} at zeta {zeta:g}: {result.mean_search_time:.2f} s, published {row.mean_search_time:.2f} s"

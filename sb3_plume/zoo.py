@@ -65,7 +65,7 @@ def _sample(trial, n_actions: int, n_envs: int, additional_args: dict, space: di
 
 
 def _drop_train_only_keys() -> None:
-    """Make rl-zoo3 ignore the config keys only ``sb3_plume train`` reads (``curriculum``, ``demonstrations``):
+    """Make rl-zoo3 ignore the config keys only ``sb3_plume train`` reads (``curriculum``):
     rl-zoo3 would pass them to the algorithm's constructor (idempotent)."""
     import rl_zoo3.exp_manager as exp_manager
 

@@ -21,7 +21,7 @@ TINY_RTD3 = {"buffer_size": 20_000, "batch_size": 4, "n_envs": 1, "train_freq": 
 
 
 def config(folder: Path, curriculum: dict | None = None, **overrides) -> Path:
-    data = yaml.safe_load((CONFIG_DIR / "rtd3_recipe.yml").read_text())
+    data = yaml.safe_load((CONFIG_DIR / "rtd3_asymmetric_position.yml").read_text())
     data[PLUME_TRACKING_ID].update(TINY_RTD3, **overrides)
     data[PLUME_TRACKING_ID].pop("curriculum", None)
     if curriculum is not None:
@@ -144,7 +144,6 @@ def test_the_curriculum_replays_the_earlier_stages_zetas(tmp_path):
     ({"stage_warmup": "noise"}, "must be one of"),
     ({"replay_earlier_zetas": 1.5}, r"must be a probability in \[0, 1\]"),
     ({"keep_replay_buffer": "yes"}, "must be true or false"),
-    ({"init_from_networks": "critic"}, r"init_from_networks='critic' must be one of \('all', 'actor'\)"),
 ])
 def test_bad_curriculum_options_are_named(section, message):
     with pytest.raises(ValueError, match=message):

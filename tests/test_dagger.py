@@ -227,9 +227,9 @@ def test_bad_settings_are_rejected_with_the_accepted_range():
 def test_fit_actor_steps_at_the_stated_rate_and_with_a_float16_gradient_scaler():
     model = cue_model()
     model.actor.optimizer.param_groups[0]["lr"] = 0.0  # what an exhausted schedule would leave behind
-    # The scaler of autocast_dtype="float16" (CUDA in practice; its CPU twin has the same contract): it must be
+    # The scaler of autocast="float16" (CUDA in practice; its CPU twin has the same contract): it must be
     # updated after every step, or the second step fails.
-    model._grad_scaler = th.amp.GradScaler("cpu")
+    model.precision.grad_scaler = th.amp.GradScaler("cpu")
     episodes = rollout_relabelled(model, CueExpert(), CueRecallEnv(), [1, 2], 1.0, np.random.default_rng(0))
     before = {k: v.clone() for k, v in model.actor.state_dict().items()}
     fit_actor(model, episodes, 3, batch_size=2, rng=np.random.default_rng(0))

@@ -1,14 +1,14 @@
-"""Saved models whose optimizer states are laid out otherwise (an older version's parameter groups): ``load`` and
-``--init-from`` read the networks, with a warning, and the optimizers start fresh."""
+"""Saved models whose optimizer states are laid out otherwise (e.g. another number of parameter groups) are refused
+with a clear error: shipped agents are weights-only exports, and a model .zip is read by the version that wrote it."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 import torch as th
 from cue_recall import CueRecallEnv
 from stable_baselines3.common.save_util import load_from_zip_file, save_to_zip_file
 
+from sb3_plume.experiments.curriculum import init_from_weights
 from sb3_plume.recurrent_td3 import RecurrentTD3
 
 th.set_num_threads(1)
@@ -19,10 +19,7 @@ def small_model(seed: int, units: int = 8) -> RecurrentTD3:
                         policy_kwargs=dict(net_arch=[units], features_dim=8, rnn_hidden_size=8))
 
 
-@pytest.fixture
-def older_layout(tmp_path):
-    """A trained model, and the path of a copy whose actor optimizer had two parameter groups (an RNN learning
-    rate apart from the heads'), as models saved before that split was removed."""
+def test_init_from_a_model_of_another_optimizer_layout_is_a_clear_error(tmp_path):
     trained = small_model(0)
     trained.learn(40)
     trained.save(tmp_path / "model")
@@ -31,33 +28,11 @@ def older_layout(tmp_path):
     params = groups[0]["params"]
     groups[:] = [{**groups[0], "params": params[:2]}, {**groups[0], "params": params[2:]}]
     save_to_zip_file(tmp_path / "older.zip", data=data, params=weights, pytorch_variables=variables)
-    return trained, tmp_path / "older.zip"
-
-
-def assert_same_networks(a: RecurrentTD3, b: RecurrentTD3) -> None:
-    for name, tensor in a.policy.state_dict().items():
-        assert th.equal(tensor, b.policy.state_dict()[name]), name
-
-
-def test_load_reads_the_networks_of_an_older_optimizer_layout(older_layout):
-    trained, path = older_layout
-    with pytest.warns(UserWarning, match="the networks are loaded, the optimizers start fresh"):
-        loaded = RecurrentTD3.load(path, device="cpu")
-    assert_same_networks(trained, loaded)
-    assert loaded.actor.optimizer.state_dict()["state"] == {}
-    observation = np.zeros(trained.observation_space.shape, dtype=np.float32)
-    assert np.array_equal(trained.predict(observation, deterministic=True)[0],
-                          loaded.predict(observation, deterministic=True)[0])
-
-
-def test_init_from_an_older_optimizer_layout_trains_on(older_layout):
-    trained, path = older_layout
-    _, weights, _ = load_from_zip_file(path)
-    fresh = small_model(1)
-    with pytest.warns(UserWarning, match="the optimizers start fresh"):
-        fresh.set_parameters(weights, exact_match=True, device="cpu")
-    assert_same_networks(trained, fresh)
-    fresh.learn(20)  # trains on from the loaded networks
+    with pytest.raises(ValueError, match=r"init_from=.*older.zip.* does not fit the networks of this config: .*"
+                                         r"parameter groups"):
+        init_from_weights(small_model(1), str(tmp_path / "older.zip"), "rtd3", "cpu")
+    # The model it came from loads as it was saved.
+    assert init_from_weights(small_model(1), str(tmp_path / "model.zip"), "rtd3", "cpu").endswith("model.zip")
 
 
 def test_other_mismatches_still_fail():

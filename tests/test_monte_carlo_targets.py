@@ -9,7 +9,6 @@ from gymnasium import spaces
 from stable_baselines3.common.env_util import make_vec_env
 
 from sb3_plume.recurrent_td3 import EpisodicReplayBuffer, RecurrentTD3
-from sb3_plume.recurrent_td3.buffers import concat_samples
 
 OBS_SPACE = spaces.Box(-np.inf, np.inf, shape=(2,), dtype=np.float32)
 ACTION_SPACE = spaces.Box(-1, 1, shape=(1,), dtype=np.float32)
@@ -62,8 +61,6 @@ def test_a_buffer_without_a_discount_stores_no_returns_and_bad_discounts_are_ref
     add_episode(buffer, 1, [1.0, 2.0], False)
     batch = buffer.sample(2)
     assert batch.returns is None and batch.return_known is None
-    merged = concat_samples(batch, batch)  # batches without returns still concatenate
-    assert merged.returns is None and merged.mask.shape[0] == 4
     for bad in (-0.1, 1.5, "0.9"):
         with pytest.raises(ValueError, match="return_discount=.* must be None or a discount in"):
             EpisodicReplayBuffer(100, OBS_SPACE, ACTION_SPACE, device="cpu", return_discount=bad)
@@ -71,21 +68,23 @@ def test_a_buffer_without_a_discount_stores_no_returns_and_bad_discounts_are_ref
 
 def test_critic_targets_mix_the_return_in_on_terminal_episodes_only():
     model = RecurrentTD3("MlpLstmPolicy", make_vec_env("Pendulum-v1", seed=0), monte_carlo_weight=0.25, gamma=0.9,
-                         reward_scale=0.1, policy_kwargs=SMALL)
+                         policy_kwargs=SMALL)
     assert model.replay_buffer.return_discount == 0.9  # the buffer discounts with the algorithm's gamma
     model.learn(450)  # two 200-step Pendulum episodes (truncated) and the start of a third
     assert model.replay_buffer.return_known[:400].sum() == 0  # time-limit truncations: return unknown
     batch = model._time_major(model.replay_buffer.sample(4))
     # Truncated episodes keep the TD target (the same target noise: reseed before each call).
+    model.monte_carlo_weight = 0.0
     th.manual_seed(0)
-    td = model._td_targets(batch)
+    td = model._critic_targets(batch)
+    model.monte_carlo_weight = 0.25
     th.manual_seed(0)
     np.testing.assert_allclose(model._critic_targets(batch).numpy(), td.numpy(), rtol=1e-6)
-    # Marked terminal, they get (1 - beta) y + beta s G.
+    # Marked terminal, they get (1 - beta) y + beta G.
     known = batch._replace(return_known=th.ones_like(batch.return_known))
     th.manual_seed(0)
     mixed = model._critic_targets(known)
-    np.testing.assert_allclose(mixed.numpy(), (0.75 * td + 0.25 * 0.1 * batch.returns).numpy(), rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(mixed.numpy(), (0.75 * td + 0.25 * batch.returns).numpy(), rtol=1e-5, atol=1e-6)
 
 
 def test_monte_carlo_weight_learns_survives_save_load_and_is_validated(tmp_path):

@@ -87,13 +87,26 @@ def test_collected_actions_follow_the_replayed_history():
     th.testing.assert_close(replayed_actions, data.actions, atol=1e-5, rtol=1e-5)
 
 
-def test_evaluate_policy_and_eval_callback(trained, tmp_path):
-    mean, std = evaluate_policy(trained, make_vec_env(CueRecallEnv, n_envs=2, seed=1), n_eval_episodes=4)
-    assert np.isfinite(mean) and mean <= 0
+def test_evaluate_policy_and_eval_callback_carry_the_memory(trained, tmp_path):
+    mean, _ = evaluate_policy(trained, make_vec_env(CueRecallEnv, seed=1), n_eval_episodes=4)
+    # The same four episodes by hand, the state threaded through predict: SB3's evaluation must pass the state and
+    # the episode starts on, or the actor would act from an empty history at every step and score otherwise.
+    env, returns = CueRecallEnv(), []
+    for episode in range(4):
+        obs, _ = env.reset(seed=1 if episode == 0 else None)
+        state, start, done, total = None, np.array([True]), False, 0.0
+        while not done:
+            action, state = trained.predict(obs[None], state=state, episode_start=start, deterministic=True)
+            obs, reward, terminated, truncated, _ = env.step(action[0])
+            total, done, start = total + reward, terminated or truncated, np.array([False])
+        returns.append(total)
+    assert mean == pytest.approx(np.mean(returns), rel=1e-5)
     eval_callback = EvalCallback(make_vec_env(CueRecallEnv, seed=2), n_eval_episodes=2, eval_freq=30,
                                  log_path=str(tmp_path), best_model_save_path=str(tmp_path))  # fmt: skip
     make_model().learn(60, callback=eval_callback)
-    assert eval_callback.last_mean_reward <= 0 and (tmp_path / "best_model.zip").exists()
+    # Two evaluations (at steps 30 and 60) of two whole episodes each, and the best model saved.
+    assert np.load(tmp_path / "evaluations.npz")["ep_lengths"].tolist() == [[10, 10], [10, 10]]
+    assert (tmp_path / "best_model.zip").exists()
 
 
 def test_save_load_gives_identical_actions(trained, tmp_path):

@@ -1,4 +1,4 @@
-"""Fine-tuning a pretrained actor: critic-only warm-up updates and the actor's own learning-rate scale."""
+"""Fine-tuning a pretrained actor: critic-only warm-up updates, and the policy's actor learning-rate scale."""
 
 from __future__ import annotations
 
@@ -11,9 +11,10 @@ from sb3_plume.recurrent_td3 import RecurrentTD3
 th.set_num_threads(1)
 
 
-def small_model(**kwargs) -> RecurrentTD3:
+def small_model(policy_kwargs=None, **kwargs) -> RecurrentTD3:
+    policy_kwargs = dict(net_arch=[16], features_dim=16, rnn_hidden_size=16, **(policy_kwargs or {}))
     return RecurrentTD3("MlpLstmPolicy", CueRecallEnv(), batch_size=8, learning_starts=30, seed=0, policy_delay=1,
-                        policy_kwargs=dict(net_arch=[16], features_dim=16, rnn_hidden_size=16), **kwargs)
+                        policy_kwargs=policy_kwargs, **kwargs)
 
 
 def snapshot(module: th.nn.Module) -> dict[str, th.Tensor]:
@@ -39,25 +40,29 @@ def test_the_first_updates_train_the_critics_only_then_the_actor_follows():
 
 
 def test_the_actor_learning_rate_is_scaled_through_the_lr_updates():
-    model = small_model(learning_rate=1e-3, actor_lr_scale=0.1)
-    model.learn(60)
+    model = small_model(learning_rate=1e-3, policy_kwargs=dict(actor_lr_scale=0.1))
+    # The policy builds the actor's optimizer at its own rate, and every update keeps the scale.
     assert [group["lr"] for group in model.actor.optimizer.param_groups] == pytest.approx([1e-4])
-    assert [group["lr"] for group in model.critic.optimizer.param_groups] == pytest.approx([1e-3])
+    model.learning_rate, model.lr_schedule = 2e-3, lambda _: 2e-3
+    model.learn(60)
+    assert [group["lr"] for group in model.actor.optimizer.param_groups] == pytest.approx([2e-4])
+    assert [group["lr"] for group in model.critic.optimizer.param_groups] == pytest.approx([2e-3])
 
 
 def test_the_settings_survive_save_and_load(tmp_path):
-    model = small_model(actor_lr_scale=0.25, critic_warmup_steps=7)
+    model = small_model(policy_kwargs=dict(actor_lr_scale=0.25, max_grad_norm=None), critic_warmup_steps=7)
     model.save(tmp_path / "model")
     loaded = RecurrentTD3.load(tmp_path / "model")
-    assert (loaded.actor_lr_scale, loaded.critic_warmup_steps) == (0.25, 7)
+    assert (loaded.policy.actor_lr_scale, loaded.policy.max_grad_norm, loaded.critic_warmup_steps) == (0.25, None, 7)
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
-    (dict(actor_lr_scale=0.0), r"actor_lr_scale=0.0 must be a number in \(0, 10\]"),
+    (dict(policy_kwargs=dict(actor_lr_scale=0.0)), r"actor_lr_scale=0.0 must be a number in \(0, 10\]"),
+    (dict(policy_kwargs=dict(max_grad_norm=0)), r"max_grad_norm=0 must be None \(no clip\) or a number > 0"),
     (dict(critic_warmup_steps=-1), "critic_warmup_steps=-1 must be an integer >= 0"),
     (dict(critic_warmup_steps=2.5), "critic_warmup_steps=2.5 must be an integer >= 0"),
     (dict(critic_warmup_steps=float("inf")), "critic_warmup_steps=inf must be an integer >= 0"),
-    (dict(actor_lr_scale="fast"), "actor_lr_scale='fast' must be a number in"),
+    (dict(policy_kwargs=dict(actor_lr_scale="fast")), "actor_lr_scale='fast' must be a number in"),
 ])
 def test_bad_values_are_rejected(kwargs, message):
     with pytest.raises(ValueError, match=message):

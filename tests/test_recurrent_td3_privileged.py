@@ -82,24 +82,17 @@ def test_save_load_round_trip_keeps_the_privileged_critics(tmp_path):
     loaded.learn(40)  # trains on: the buffer and the collection read the states again
 
 
-def test_state_only_critic_has_no_memory_and_mirroring_flips_the_named_state_components():
-    model = cue_model(2, policy_kwargs=dict(critic_memory=False),
-                      replay_buffer_kwargs=dict(mirror_observation=[-1, 1], mirror_action=[-1], mirror_state=[-1, 1]))
+def test_a_state_only_critic_has_no_memory_and_learns():
+    model = cue_model(2, policy_kwargs=dict(critic_memory=False))
     assert len(model.policy.critic.memories) == 0
+    before = {k: v.clone() for k, v in model.critic.state_dict().items()}
     model.learn(150)
-    np.random.seed(0)  # noqa: NPY002  (the buffer samples with NumPy's global generator, as SB3's do)
-    batch = model.replay_buffer.sample(64)
-    steps = batch.mask > 0
-    first = batch.states[..., 1] == 0
-    # The cue is in o_0 and s_t alike: reflected sequences flip both, so they always agree at t = 0.
-    assert th.equal(batch.observations[..., 0][steps & first], batch.states[..., 0][steps & first])
-    assert (batch.states[..., 0][steps] < 0).any() and (batch.states[..., 0][steps] > 0).any()
+    assert any(not th.equal(v, model.critic.state_dict()[k]) for k, v in before.items())
 
 
 @pytest.mark.parametrize(("kwargs", "message"), [
     (dict(policy_kwargs=dict(privileged_state_dim=-1)), "privileged_state_dim=-1 must be an integer >= 0"),
     (dict(privileged_state_dim=0, policy_kwargs=dict(critic_memory=False)), "needs a privileged state"),
-    (dict(replay_buffer_kwargs=dict(mirror_observation=[-1, 1], mirror_action=[-1])), "needs mirror_state"),
 ])
 def test_bad_settings_are_named(kwargs, message):
     with pytest.raises(ValueError, match=message):
@@ -124,9 +117,16 @@ def test_the_plume_env_batched_feeds_its_privileged_state_to_the_buffer():
     model = RecurrentTD3("MlpLstmPolicy", env, learning_starts=10**9, train_freq=(8, "step"), seed=0,
                          policy_kwargs=dict(net_arch=[8], features_dim=8, rnn_hidden_size=8,
                                             privileged_state_dim=len(PRIVILEGED_STATE_NAMES)))
-    model.learn(120)
+    model.learn(300)
     buffer, rows = model.replay_buffer, model.replay_buffer.pos
     time_left = buffer.states[:rows, :, PRIVILEGED_STATE_NAMES.index("time_left")]
     following = buffer.next_states[:rows, :, PRIVILEGED_STATE_NAMES.index("time_left")]
-    np.testing.assert_allclose(time_left - following, 1 / 60, atol=1e-5)  # one 1-s step of a 60-s episode
-    assert np.all((time_left > 0) & (time_left <= 1))
+    ends = buffer.dones[:rows - 1].astype(bool)
+    inside = ~ends
+    # One 1-s step of a 60-s episode inside an episode, and s_{t+1} is the next row's s_t ...
+    np.testing.assert_allclose((time_left - following)[:-1][inside], 1 / 60, atol=1e-5)
+    np.testing.assert_allclose(time_left[1:][inside], following[:-1][inside], atol=1e-6)
+    # ... while after a done the next episode starts from its own reset state (the base VecEnv's reset_infos):
+    # its clock is full again, not the last episode's terminal state.
+    assert ends.any()
+    assert np.all(time_left[1:][ends] > following[:-1][ends])

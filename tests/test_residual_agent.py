@@ -248,6 +248,19 @@ def test_a_delay_out_of_range_or_without_a_navigator_is_a_clear_error():
         gym.make("sb3_plume/PlumeTracking-v0", residual_delay=6.0)
 
 
+def in_current_keywords(hyperparams: dict) -> dict:
+    """A config as today's RecurrentTD3 reads it: the experiment config predates the merge of autocast_dtype and
+    autocast_heads into ``autocast`` and the move of actor_lr_scale and max_grad_norm into the policy's kwargs."""
+    hyperparams = dict(hyperparams)
+    policy_kwargs = eval(hyperparams.pop("policy_kwargs"), {"dict": dict})
+    dtype, heads = hyperparams.pop("autocast_dtype", None), hyperparams.pop("autocast_heads", False)
+    if dtype is not None:
+        hyperparams["autocast"] = dtype + ("+heads" if heads else "")
+    moved = [key for key in ("actor_lr_scale", "max_grad_norm") if key in hyperparams]
+    policy_kwargs.update({key: hyperparams.pop(key) for key in moved})
+    return {**hyperparams, "policy_kwargs": policy_kwargs}
+
+
 def test_the_shipped_residual_recipe_is_the_experiment_that_trained_the_shipped_agent():
     """zoo_configs/rtd3_residual.yml is a copy (for the wheel) of the experiment config that the shipped agent's run
     names; the two may differ only in comments and the curriculum's length (its first call's 6000 episodes)."""
@@ -264,7 +277,8 @@ def test_the_shipped_residual_recipe_is_the_experiment_that_trained_the_shipped_
                                  "rtd3_residual_surge_cast_own_search_mc_wind_spread_delay_shaping.yml").read_text())
     assert shipped["sb3_plume/PlumeTracking-v0"]["curriculum"].pop("episodes") == [6000] * 4
     experiment["sb3_plume/PlumeTracking-v0"]["curriculum"].pop("episodes")
-    assert shipped == experiment
+    assert in_current_keywords(shipped["sb3_plume/PlumeTracking-v0"]) == \
+        in_current_keywords(experiment["sb3_plume/PlumeTracking-v0"])
     # The shipped agent's env keywords (what evaluation rebuilds) are the recipe's.
     manifest = json.loads((Path(pretrained.resolve("pretrained:rtd3_residual_plume")) / "manifest.json").read_text())
     recipe = shipped["sb3_plume/PlumeTracking-v0"]["env_kwargs"]

@@ -1,22 +1,16 @@
-"""Teacher labels: a navigator riding along with each robot, its action appended to the privileged state, and the
-RL anchor that pulls the actor towards it."""
+"""Teacher labels: a navigator riding along with each robot, its action appended to the privileged state."""
 
 from __future__ import annotations
-
-from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
-from cue_recall import CueRecallEnv
-from privileged_cue_recall import PrivilegedCueRecallEnv
 
 import sb3_plume  # noqa: F401  (registers the env)
 from sb3_plume.envs import PlumeTrackingVecEnv
 from sb3_plume.envs.task import PRIVILEGED_STATE_NAMES
 from sb3_plume.experiments.policies import NavigatorPolicy, build_navigator
-from sb3_plume.recurrent_td3 import RecurrentTD3
 
 th.set_num_threads(1)
 TEACHER = {"method": "surge-cast", "kwargs": {"wall_margin": 6, "lost_time": 3, "max_casts": 8}}
@@ -68,46 +62,3 @@ def test_the_batched_env_labels_each_robot_as_the_single_env_does():
 def test_a_bad_teacher_is_a_clear_error(teacher, message):
     with pytest.raises(ValueError, match=message):
         gym.make("sb3_plume/PlumeTracking-v0", teacher=teacher)
-
-
-class OppositeTeacherCueRecall(PrivilegedCueRecallEnv):
-    """CueRecall whose privileged state is a teacher's label: the opposite of the cue, against the reward."""
-
-    def _state(self) -> dict[str, Any]:
-        return {"privileged_state": np.array([-self._cue], dtype=np.float32)}
-
-
-def agreement_with_the_teacher(anchor_weight: float) -> float:
-    """Mean of action x label over fresh episodes after training with the teacher anchor."""
-    env = OppositeTeacherCueRecall()
-    model = RecurrentTD3("MlpLstmPolicy", env, batch_size=8, learning_starts=30, seed=0, policy_delay=1,
-                         learning_rate=3e-3, anchor_weight=anchor_weight, anchor_to="teacher",
-                         policy_kwargs=dict(net_arch=[16], features_dim=16, rnn_hidden_size=16,
-                                            privileged_state_dim=1))
-    model.learn(600)
-    products = []
-    for seed in range(20):
-        obs, info = env.reset(seed=100 + seed)
-        state, start, done = None, np.array([True]), False
-        while not done:
-            action, state = model.predict(obs, state=state, episode_start=start, deterministic=True)
-            products.append(float(action[0]) * float(info["privileged_state"][0]))
-            obs, _, terminated, truncated, info = env.step(action)
-            start, done = np.array([False]), terminated or truncated
-    return float(np.mean(products))
-
-
-def test_the_teacher_anchor_pulls_the_actor_towards_the_labels_against_the_reward():
-    anchored, plain = agreement_with_the_teacher(1000.0), agreement_with_the_teacher(0.0)
-    assert anchored > 0.5  # 1 = the teacher's action at every step
-    assert anchored > plain + 0.2
-
-
-def test_a_teacher_anchor_needs_the_labels_in_the_privileged_state():
-    model = RecurrentTD3("MlpLstmPolicy", CueRecallEnv(), learning_starts=10, anchor_weight=1.0, anchor_to="teacher",
-                         policy_kwargs=dict(net_arch=[8], features_dim=8, rnn_hidden_size=8))
-    with pytest.raises(ValueError, match=r"anchor_to='teacher' reads the teacher's action \(1 values\).*"
-                                         r"privileged_state_dim=0"):
-        model.learn(20)
-    with pytest.raises(ValueError, match="anchor_to='nope' must be one of policy, teacher"):
-        RecurrentTD3("MlpLstmPolicy", CueRecallEnv(), anchor_to="nope")

@@ -126,7 +126,7 @@ def test_batched_envs_resume_losing_at_most_one_checkpoint_interval(tmp_path: Pa
 def test_batched_envs_train_deterministically(tmp_path: Path) -> None:
     """With per-(env, episode) reset seeds, two runs of the batched env with one seed are identical."""
     config = small_config("rtd3", tmp_path, n_envs=3, train_freq=[5, "step"], gradient_steps_per_episode=1.0,
-                          sequence_length=8, burn_in=4, autocast_dtype="bfloat16")
+                          sequence_length=8, burn_in=4, autocast="bfloat16")
     runs = [run_training(settings("rtd3", config, tmp_path / name))[0] for name in ("a", "b")]
     assert runs[0]["final_parameters"] == runs[1]["final_parameters"]
     assert episodes_log(tmp_path / "a") == episodes_log(tmp_path / "b")

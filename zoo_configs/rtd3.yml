@@ -10,7 +10,8 @@ sb3_plume/PlumeTracking-v0:
   policy: MlpLstmPolicy
   # Fig. 3: branch 1 (current obs) and branch 2 (Linear -> LSTM over the history) of 128 units, concat,
   # one hidden layer of 128, output. Widths are not in the paper: 128 as in LSTM-TD3 / pomdp-baselines.
-  policy_kwargs: "dict(net_arch=[128], features_dim=128, rnn_hidden_size=128)"
+  # No gradient clipping (the paper clips nothing): max_grad_norm, an optimizer setting of the policy.
+  policy_kwargs: "dict(net_arch=[128], features_dim=128, rnn_hidden_size=128, max_grad_norm=None)"
   env_kwargs:
     zeta: 2.0                  # stage 1; `sb3_plume train` sets 2, 3, 4, 5 per stage
     max_episode_seconds: 200   # T = 200 s in training
@@ -23,10 +24,9 @@ sb3_plume/PlumeTracking-v0:
   batch_size: 64
   sequence_length: 48
   burn_in: 16
-  autocast_dtype: auto         # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32
-  autocast_heads: true         # the MLP heads of the update in bf16 too (14 % faster updates at 128 units)
+  autocast: auto+heads         # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32; +heads: the
+                               # MLP heads of the update in bf16 too (14 % faster updates at 128 units)
   reuse_critic_memory: true    # the actor loss reuses Q1's memory of the critic pass (one RNN pass fewer)
-  max_grad_norm: null          # the paper clips nothing
   n_envs: 8                    # 8 robots stepped as one batch (PlumeTrackingVecEnv), one policy pass per step
   gamma: 0.9                   # the paper
   tau: 0.01                    # the paper's rho = 0.99 read as polyak averaging: theta' <- 0.99 theta' + 0.01 theta

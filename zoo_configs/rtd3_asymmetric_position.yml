@@ -11,7 +11,8 @@
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy
-  policy_kwargs: "dict(net_arch=[64], features_dim=64, rnn_hidden_size=64, share_critic_rnn=True, privileged_state_dim=7)"
+  # max_grad_norm=None: no gradient clipping (an optimizer setting of the policy).
+  policy_kwargs: "dict(net_arch=[64], features_dim=64, rnn_hidden_size=64, share_critic_rnn=True, privileged_state_dim=7, max_grad_norm=None)"
   env_kwargs:
     zeta: 2.0                  # stage 1; `sb3_plume train` sets 2, 3, 4, 5 per stage
     max_episode_seconds: 200   # T = 200 s in training
@@ -28,8 +29,7 @@ sb3_plume/PlumeTracking-v0:
   sequence_length: 48          # 48-step training windows ...
   burn_in: 16                  # ... after 16 memory warm-up steps
   batch_size: 64               # windows per update
-  autocast_dtype: auto         # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32; fp32 heads
-  max_grad_norm: null          # no clipping
+  autocast: auto               # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32; fp32 heads
   learning_rate: !!float 1e-3
   buffer_size: 1000000
   gamma: 0.95                  # NOT the paper (0.9): see detection_reward

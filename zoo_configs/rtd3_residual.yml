@@ -14,7 +14,8 @@
 sb3_plume/PlumeTracking-v0:
   n_timesteps: !!float 1.5e6   # rl-zoo3 only: ~10K episodes x ~145 agent steps
   policy: MlpLstmPolicy
-  policy_kwargs: "dict(net_arch=[64], features_dim=64, rnn_hidden_size=64, share_critic_rnn=True, privileged_state_dim=7, zero_initial_action=True)"
+  # Optimizer settings of the policy: actor_lr_scale=0.1 (actor lr 1e-4, critics 1e-3), max_grad_norm=None (no clip).
+  policy_kwargs: "dict(net_arch=[64], features_dim=64, rnn_hidden_size=64, share_critic_rnn=True, privileged_state_dim=7, zero_initial_action=True, actor_lr_scale=0.1, max_grad_norm=None)"
   env_kwargs:
     zeta: 2.0                  # stage 1; `sb3_plume train` sets 2, 3, 4, 5 per stage
     max_episode_seconds: 400   # T = 400 s, as the validation and DAgger's rollouts
@@ -44,8 +45,7 @@ sb3_plume/PlumeTracking-v0:
   sequence_length: 48          # 48-step training windows ...
   burn_in: 16                  # ... after 16 memory warm-up steps
   batch_size: 64               # windows per update
-  autocast_dtype: auto         # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32; fp32 heads
-  max_grad_norm: null          # no clipping
+  autocast: auto               # bf16 recurrent passes where native (AMX, AVX-512-BF16, GPU), else fp32; fp32 heads
   learning_rate: !!float 1e-3
   buffer_size: 1000000
   gamma: 0.99                  # NOT the paper (0.9): 400-s episodes
@@ -59,7 +59,6 @@ sb3_plume/PlumeTracking-v0:
   noise_type: normal
   noise_std: 0.111
   learning_starts: 145000      # rl-zoo3 only; `sb3_plume train` counts the warm-up in episodes
-  actor_lr_scale: 0.1          # actor lr 1e-4, critics 1e-3
   critic_warmup_steps: 2000    # the critics alone for the first 2000 updates (~500 episodes)
   curriculum:                  # `sb3_plume train` only
     episodes: [6000, 6000, 6000, 6000]  # one stage is trained (--stage 1); the shipped agent 3000 more

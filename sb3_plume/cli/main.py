@@ -12,7 +12,7 @@ import importlib
 import sys
 
 #: Sub-command modules, in the order ``--help`` lists them.
-COMMAND_MODULES = ("train", "dagger", "finetune", "evaluate", "validate", "tables", "export", "plot", "sweep", "zoo")
+COMMAND_MODULES = ("train", "dagger", "evaluate", "validate", "tables", "export", "plot", "sweep", "zoo")
 
 
 class UsageError(ValueError):

@@ -136,10 +136,7 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         state["episodes_before"] = 0
         if from_init:
             state["initialized_from"] = init_from_weights(model, settings.init_from, settings.algo, settings.device,
-                                                          observation_env_kwargs(env_kwargs),
-                                                          networks=options.init_from_networks)
-            if getattr(model, "anchor_weight", 0.0) > 0 and getattr(model, "anchor_to", "policy") == "policy":
-                model.set_anchor_policy()  # the loaded actor is what anchor_weight keeps the actor near
+                                                          observation_env_kwargs(env_kwargs))
         elif stage > 1:
             previous = stage_dir(settings, stage - 1)
             if not (previous / "model.zip").is_file():
@@ -167,11 +164,7 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
     model.set_logger(configure(str(settings.output_dir() / "tensorboard" / f"stage{stage}"),
                                ["tensorboard", *verbose_formats]))
     wall_before = float(state.get("wall_seconds", 0.0))
-    started = time.perf_counter()  # the stage's wall time includes collecting and pretraining on demonstrations
-    if "demonstrations" in hyperparams:
-        resumed = "rng" in state
-        state["demonstrations"] = add_stage_demonstrations(model, hyperparams["demonstrations"],
-                                                           {**env_kwargs, "zeta": zeta}, seed, pretrain=not resumed)
+    started = time.perf_counter()
     # A zero-initialised residual actor is a policy too (its base navigator): its warm-up may act with it.
     continues_policy = stage > 1 or from_init or getattr(model.policy, "zero_initial_action", False)
     curriculum = CurriculumStageCallback(stage, zeta, settings.stage_episodes(stage),
@@ -228,7 +221,6 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         "initial_parameters": state.get("initial_parameters"), "final_parameters": parameters_digest(model),
         "resumed_at": state.get("resumed_at", []),
         "replay_buffer_size": _buffer_size(model),
-        "demonstrations": state.get("demonstrations"),
         "replay_buffer_from": state.get("replay_buffer_from"),
         "curriculum_options": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(options).items()},
         "env_kwargs": env_kwargs,
@@ -241,41 +233,13 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
     return summary
 
 
-def add_stage_demonstrations(model: BaseAlgorithm, config: dict[str, Any], env_kwargs: dict[str, Any], seed: int,
-                             pretrain: bool = True) -> dict[str, Any]:
-    """Collect the config's demonstrations in the stage's env, store them in ``model``, pretrain on them.
-
-    The same ``seed`` gives the same episodes, so a resumed stage gets its demonstrations back (and is
-    not pretrained again: its checkpoint holds the pretrained weights). Returns the collection statistics.
-    """
-    from sb3_plume.imitation.demonstrations import DemonstrationSettings, collect_demonstrations
-
-    demo = DemonstrationSettings.from_config(config)
-    if not hasattr(model, "add_demonstrations"):
-        raise ValueError(f"demonstrations need an algorithm with add_demonstrations (rtd3), not {type(model).__name__}")
-    started = time.perf_counter()
-    episodes, stats = collect_demonstrations(demo.method, demo.episodes, seed, env_kwargs, demo.successes_only)
-    model.add_demonstrations(episodes)
-    stats["collect_seconds"] = time.perf_counter() - started
-    if pretrain and demo.pretrain_steps:
-        started = time.perf_counter()
-        model.pretrain_on_demonstrations(demo.pretrain_steps)
-        model.logger.dump(model.num_timesteps)
-        stats["pretrain_seconds"] = time.perf_counter() - started
-    stats["method"], stats["pretrain_steps"] = demo.method, demo.pretrain_steps if pretrain else 0
-    print(f"demonstrations: {stats['kept']} episodes of {demo.method} ({stats['successes']}/{stats['episodes']} "
-          f"found the source), {stats['transitions']} transitions", file=sys.stderr)
-    return stats
-
-
 def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
-                      observation: dict[str, Any] | None = None, networks: str = "all") -> str:
+                      observation: dict[str, Any] | None = None) -> str:
     """Load the weights of ``source`` into ``model`` (fine-tuning); return where they came from.
 
     A saved model ``.zip`` brings its optimizer states as well; an export folder or ``pretrained:NAME``
     holds the policy alone, so the optimizers start fresh. The architectures must match the config, and so must
-    the observation's env keywords (``observation``) where ``source`` recorded its own. ``networks="actor"``
-    loads the actor and its target alone (no optimizer state): the config's critics start fresh and may differ.
+    the observation's env keywords (``observation``) where ``source`` recorded its own.
     """
     from stable_baselines3.common.save_util import load_from_zip_file
 
@@ -301,31 +265,15 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
         if observation is not None and recorded is not None and dict(recorded) != dict(observation):
             raise ValueError(f"it was trained on the observation {dict(recorded)}, this config's env gives "
                              f"{dict(observation)} (set those env keywords in the config or with --env-kwarg)")
-        if networks == "actor":
-            load_actor_weights(model, weights["policy"] if "policy" in weights else weights)
-        elif is_export:
+        if is_export:
             model.policy.load_state_dict(weights)
         else:
-            # RecurrentTD3 drops optimizer states of an older layout with a warning (its set_parameters).
             model.set_parameters(weights, exact_match=True, device=device)
     except (RuntimeError, KeyError, ValueError) as exc:
         # load_state_dict lists every mismatched tensor on its own line: the first one says enough.
         detail = "; ".join(str(exc).strip().splitlines()[:2])
         raise ValueError(f"init_from={source!r} does not fit the networks of this config: {detail}") from exc
     return str(source)
-
-
-def load_actor_weights(model: BaseAlgorithm, policy_weights: dict[str, Any]) -> None:
-    """Load the actor and actor-target tensors of a policy ``state_dict`` into ``model``'s policy, nothing else."""
-    parts = ("actor.", "actor_target.")
-    actor = {k: v for k, v in policy_weights.items() if k.startswith(parts)}
-    if not actor:
-        raise ValueError("it holds no actor weights (keys starting with 'actor.')")
-    missing, unexpected = model.policy.load_state_dict(actor, strict=False)
-    missing_actor = [k for k in missing if k.startswith(parts)]
-    if missing_actor or unexpected:
-        raise ValueError(f"its actor does not match this config's: missing {missing_actor[:3]}, unexpected "
-                       f"{unexpected[:3]}")
 
 
 def _buffer_size(model) -> int | None:

@@ -37,14 +37,12 @@ CONFIG_DIR = Path(__file__).resolve().parents[1] / "zoo_configs"
 
 #: rl-zoo3 keys that are not constructor arguments of the algorithm and that this command understands.
 ZOO_KEYS = frozenset({"n_timesteps", "policy", "policy_kwargs", "env_kwargs", "n_envs", "noise_type", "noise_std"})
-#: Keys only ``sb3_plume train`` understands (rl-zoo3 would pass them to the constructor): the expert
-#: episodes of :mod:`sb3_plume.imitation.demonstrations`, for algorithms with ``add_demonstrations``, and the
-#: curriculum's own settings (:class:`CurriculumOptions`), for every algorithm.
-TRAIN_ONLY_KEYS = frozenset({"demonstrations", "curriculum"})
+#: Keys only ``sb3_plume train`` understands (rl-zoo3 would pass them to the constructor): the curriculum's own
+#: settings (:class:`CurriculumOptions`), for every algorithm.
+TRAIN_ONLY_KEYS = frozenset({"curriculum"})
 #: Ways a stage k > 1 begins: "random" (the paper: uniformly random actions, no updates) or "policy" (the loaded
 #: policy with its exploration noise, no updates, so the fresh data comes from what was learnt).
 STAGE_WARMUPS = ("random", "policy")
-INIT_FROM_NETWORKS = ("all", "actor")
 
 
 @dataclass(frozen=True)
@@ -62,16 +60,12 @@ class CurriculumOptions:
         act: "random" (the paper) or "policy" (recurrent algorithms only)
     :param replay_earlier_zetas: probability that an episode of stage k > 1 draws its zeta uniformly among the
         earlier stages' instead of the stage's own
-    :param init_from_networks: what ``--init-from`` loads: "all" (actor and critics, and a saved model's optimizer
-        states) or "actor" (the actor and its target; fresh critics, e.g. privileged ones for an actor taught
-        without them)
     """
 
     episodes: tuple[int, ...] | None = None
     keep_replay_buffer: bool = False
     stage_warmup: str = "random"
     replay_earlier_zetas: float = 0.0
-    init_from_networks: str = "all"
 
     @classmethod
     def from_config(cls, section: Any) -> CurriculumOptions:
@@ -96,9 +90,6 @@ class CurriculumOptions:
             raise ValueError(f"curriculum.keep_replay_buffer={options.keep_replay_buffer!r} must be true or false")
         if options.stage_warmup not in STAGE_WARMUPS:
             raise ValueError(f"curriculum.stage_warmup={options.stage_warmup!r} must be one of {STAGE_WARMUPS}")
-        if options.init_from_networks not in INIT_FROM_NETWORKS:
-            raise ValueError(f"curriculum.init_from_networks={options.init_from_networks!r} must be one of "
-                             f"{INIT_FROM_NETWORKS}")
         p = options.replay_earlier_zetas
         if isinstance(p, bool) or not isinstance(p, int | float) or not 0.0 <= p <= 1.0:
             raise ValueError(f"curriculum.replay_earlier_zetas={p!r} must be a probability in [0, 1]")
@@ -223,11 +214,23 @@ def algorithm_class(algo: str) -> type:
     return getattr(importlib.import_module(module), name)
 
 
+def constructor_keywords(cls: type) -> set[str]:
+    """The keyword arguments ``cls`` accepts, following ``**kwargs`` to the parent class's constructor (RDPG passes
+    RecurrentTD3's on) less those the class fixes (its ``fixed_keywords``)."""
+    names: set[str] = set()
+    for klass in cls.__mro__:
+        if "__init__" not in vars(klass):
+            continue
+        params = inspect.signature(klass.__init__).parameters.values()
+        names |= {p.name for p in params if p.kind not in (p.VAR_KEYWORD, p.VAR_POSITIONAL)}
+        if not any(p.kind is p.VAR_KEYWORD for p in params):
+            break
+    return names - set(getattr(cls, "fixed_keywords", {}))
+
+
 def accepted_keys(algo: str) -> set[str]:
     """Keys a config for ``algo`` may hold: rl-zoo3's own plus the algorithm's constructor arguments."""
-    cls = algorithm_class(algo)
-    params = set(inspect.signature(cls.__init__).parameters) - RESERVED_ARGS
-    return params | ZOO_KEYS | {"curriculum"} | ({"demonstrations"} if hasattr(cls, "add_demonstrations") else set())
+    return (constructor_keywords(algorithm_class(algo)) - RESERVED_ARGS) | ZOO_KEYS | TRAIN_ONLY_KEYS
 
 
 #: A number in exponent notation without a dot (3e-4), which YAML 1.1 (PyYAML, rl-zoo3) leaves a string.
@@ -271,13 +274,6 @@ def load_hyperparams(path: Path | str, algo: str, env_id: str = PLUME_TRACKING_I
                          f"rdpg), not {algo!r}")
     if options.keep_replay_buffer and algo == "ppo_lstm":
         raise ValueError(f"{path}: curriculum.keep_replay_buffer needs an off-policy algorithm, not {algo!r}")
-    if "demonstrations" in hyperparams:
-        from sb3_plume.imitation.demonstrations import DemonstrationSettings
-
-        try:
-            DemonstrationSettings.from_config(hyperparams["demonstrations"])
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"{path}: {exc}") from exc
     return hyperparams
 
 

@@ -1,7 +1,5 @@
 """Imitation of hand-coded navigators by RecurrentTD3's recurrent actor (no RL, no critic).
 
-- :mod:`sb3_plume.imitation.demonstrations`: a navigator's own episodes, for behaviour cloning or for
-  RecurrentTD3's replay buffer (``add_demonstrations``).
 - :mod:`sb3_plume.imitation.dagger`: DAgger, the navigator labelling the states the agent itself visits
   (the recipe of ``sb3_plume dagger`` and of the shipped ``rtd3_dagger_plume``).
 

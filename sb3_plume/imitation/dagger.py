@@ -1,6 +1,6 @@
 """DAgger for RecurrentTD3's actor: a hand-coded navigator labels the states the agent itself visits.
 
-Cloning a navigator from its own episodes (:mod:`sb3_plume.imitation.demonstrations`) copies it on the
+Cloning a navigator from its own episodes copies it on the
 states it visits, but a copy's small errors take it to states the navigator never visited, where it
 was never taught (the compounding error of behaviour cloning; docs/experiments/imitation.md: cloned
 surge-cast finds the source 91/100 times at zeta 2 on the Table and 61/100 at zeta 5, surge-cast 100
@@ -183,7 +183,7 @@ def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int,
 
     :param learning_rate: Adam's step size for the actor;
         default: the model's initial learning rate, ``lr_schedule(1)``, whatever a previous ``learn`` or
-        ``actor_lr_scale`` left in the optimizer
+        the policy's ``actor_lr_scale`` left in the optimizer
     :return: mean loss over the last tenth of the steps (NaN for 0 steps)
     """
     if not episodes:
@@ -232,7 +232,7 @@ def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int,
         target = labels_t[index, :steps].transpose(0, 1)
         mask = (th.arange(steps, device=device)[:, None] < lengths_t[index][None, :]).float()
         weight = weights_t[index, :steps].transpose(0, 1)
-        with model._rnn_precision():
+        with model.precision.rnn():
             memory = actor.memory_sequence(obs, act)[:-1]
         pre_actions = actor.pre_activation(obs, memory)
         squared_error = ((th.tanh(pre_actions) - target) ** 2).sum(dim=-1)
@@ -241,8 +241,7 @@ def fit_actor(model, episodes: Sequence[RelabelledEpisode], gradient_steps: int,
             penalty = ((pre_actions**2).sum(dim=-1) * mask).sum() / mask.sum()
             loss = loss + model.actor_regularization * penalty
         model._step(actor.optimizer, actor, loss)
-        if model._grad_scaler is not None:  # float16: the scaler must see each step's outcome, as in train()
-            model._grad_scaler.update()
+        model.precision.end_update()  # float16: the scaler must see each step's outcome, as in train()
         losses.append(loss.item())
     model.actor_target.load_state_dict(actor.state_dict())
     model.policy.set_training_mode(False)

@@ -5,11 +5,9 @@ from sb3_plume.recurrent_td3.export import export_policy, load_exported_policy
 from sb3_plume.recurrent_td3.policies import MlpLstmPolicy, RecurrentTD3Policy
 from sb3_plume.recurrent_td3.rdpg import RDPG
 from sb3_plume.recurrent_td3.recurrent_td3 import RecurrentTD3
-from sb3_plume.recurrent_td3.type_aliases import Demonstration
 
 __all__ = [
     "RDPG",
-    "Demonstration",
     "EpisodicReplayBuffer",
     "MlpLstmPolicy",
     "RecurrentTD3",

@@ -6,7 +6,6 @@ import warnings
 from typing import Any
 
 import numpy as np
-import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.vec_env import VecNormalize
@@ -21,22 +20,6 @@ def privileged_states(infos: list[dict[str, Any]]) -> np.ndarray:
     except KeyError:
         raise ValueError("privileged_state_dim > 0 needs the env to put its privileged state in "
                          "info['privileged_state'], at reset and at every step") from None
-
-
-def concat_samples(first: EpisodicReplayBufferSamples,
-                   second: EpisodicReplayBufferSamples) -> EpisodicReplayBufferSamples:
-    """Two batches of (N, L, ·) sequences as one, the shorter padded with zeros (and a zero mask) to the longer."""
-    length = max(first.mask.shape[1], second.mask.shape[1])
-
-    def padded(tensor):
-        missing = length - tensor.shape[1]
-        if missing == 0:
-            return tensor
-        return th.cat([tensor, tensor.new_zeros(tensor.shape[0], missing, *tensor.shape[2:])], dim=1)
-
-    pairs = zip(first, second, strict=True)
-    return EpisodicReplayBufferSamples(*(None if a is None or b is None else th.cat([padded(a), padded(b)], dim=0)
-                                         for a, b in pairs))
 
 
 class EpisodicReplayBuffer(ReplayBuffer):
@@ -70,20 +53,9 @@ class EpisodicReplayBuffer(ReplayBuffer):
     :param burn_in: With ``sequence_length``: up to this many steps before each window are replayed
         (from the episode's zero memory when the window starts within ``burn_in`` steps of it) to warm
         the memory up; they are masked out of the losses (R2D2's burn-in, from a zero state)
-    :param mirror_observation: With ``mirror_action``, a symmetry of the task to augment the data with: one
-        sign (+1 or -1) per observation component. Each sampled sequence is reflected with probability 1/2,
-        its observations, next observations and actions multiplied by these signs, while rewards and dones
-        stay. Valid when the reflected sequence is as likely as the original, e.g. for the plume env
-        ``[1, -1, 1, -1, 1]`` and ``[-1]``: the crosswind components of velocity and wind and the turn
-        change sign under the reflection y -> -y of a world whose wind, source and walls are symmetric
-        about the x axis. ``None`` (default): no augmentation
-    :param mirror_action: One sign per action component (see ``mirror_observation``); the action space
-        must be symmetric (``low == -high``) so that a reflected action is a valid one
     :param privileged_state_dim: K > 0 also stores a privileged state per step, for an asymmetric critic: the
         state that goes with each observation (set by the algorithm with :meth:`set_current_states` before each
         ``add``) and the one after the step (``info["privileged_state"]`` of the step's info). 0: none
-    :param mirror_state: With mirroring and a privileged state, one sign per state component under the same
-        reflection (e.g. ``sb3_plume.envs.task.PRIVILEGED_STATE_MIRROR`` for the plume env)
     :param return_discount: A discount gamma in [0, 1]: when an episode closes, store each of its steps'
         Monte-Carlo return sum_k gamma^k r_{t+k} up to the episode's end (sampled as ``returns``, known only for
         episodes that ended in a terminal state, ``return_known``), for critic targets that mix in whole-episode
@@ -104,10 +76,7 @@ class EpisodicReplayBuffer(ReplayBuffer):
         handle_timeout_termination: bool = True,
         sequence_length: int | None = None,
         burn_in: int = 0,
-        mirror_observation: list[float] | None = None,
-        mirror_action: list[float] | None = None,
         privileged_state_dim: int = 0,
-        mirror_state: list[float] | None = None,
         return_discount: float | None = None,
     ):
         if return_discount is not None and not (isinstance(return_discount, (int, float))
@@ -132,19 +101,9 @@ class EpisodicReplayBuffer(ReplayBuffer):
             optimize_memory_usage=False,
             handle_timeout_termination=handle_timeout_termination,
         )
-        self.mirror_observation, self.mirror_action = self._mirror_signs(mirror_observation, mirror_action)
         if int(privileged_state_dim) != privileged_state_dim or privileged_state_dim < 0:
             raise ValueError(f"privileged_state_dim={privileged_state_dim!r} must be an integer >= 0")
         self.privileged_state_dim = int(privileged_state_dim)
-        self.mirror_state = None
-        if self.privileged_state_dim and self.mirror_observation is not None:
-            signs = np.asarray(mirror_state if mirror_state is not None else [], dtype=np.float32)
-            if signs.shape != (self.privileged_state_dim,) or not np.all(np.abs(signs) == 1):
-                raise ValueError(f"mirroring with a privileged state needs mirror_state: one sign (+1 or -1) per "
-                                 f"state component ({self.privileged_state_dim}), got {mirror_state!r}")
-            self.mirror_state = signs
-        elif mirror_state is not None and not self.privileged_state_dim:
-            raise ValueError("mirror_state needs privileged_state_dim > 0")
         shape = (self.buffer_size, self.n_envs, self.privileged_state_dim)
         self.states = np.zeros(shape, dtype=np.float32)
         self.next_states = np.zeros(shape, dtype=np.float32)
@@ -162,28 +121,6 @@ class EpisodicReplayBuffer(ReplayBuffer):
         # so that sampling never scans the whole (often 10^6-row) storage; arrays rebuilt when it changed.
         self._complete: dict[tuple[int, int], int] = {}
         self._complete_arrays: tuple[np.ndarray, np.ndarray] | None = None
-
-    def _mirror_signs(self, observation, action) -> tuple[np.ndarray | None, np.ndarray | None]:
-        """Check the reflection's signs against the spaces; raise ``ValueError`` naming the bad one."""
-        if observation is None and action is None:
-            return None, None
-        if observation is None or action is None:
-            raise ValueError("mirror_observation and mirror_action go together: give both or neither")
-        if not isinstance(self.observation_space, spaces.Box) or not isinstance(self.action_space, spaces.Box):
-            raise ValueError("mirroring needs Box observation and action spaces")
-        signs = []
-        for name, value, space in (("mirror_observation", observation, self.observation_space),
-                                   ("mirror_action", action, self.action_space)):
-            array = np.asarray(value, dtype=np.float32)
-            if array.shape != space.shape or not np.all(np.abs(array) == 1):
-                raise ValueError(f"{name}={list(value)!r} must hold one sign (+1 or -1) per component, shape "
-                                 f"{space.shape}")
-            signs.append(array)
-        low, high = self.action_space.low, self.action_space.high
-        flipped = signs[1] < 0
-        if not np.allclose(low[flipped], -high[flipped]):
-            raise ValueError(f"mirror_action flips action components whose range [{low}, {high}] is not symmetric")
-        return signs[0], signs[1]
 
     def set_current_states(self, states: np.ndarray) -> None:
         """The privileged state of each env's current observation, (n_envs, K): stored with the next ``add``."""
@@ -226,7 +163,7 @@ class EpisodicReplayBuffer(ReplayBuffer):
             if old_length > 0:
                 old_start = self.ep_start[self.pos, env_idx]
                 self.ep_length[np.arange(old_start, old_start + old_length) % self.buffer_size, env_idx] = 0
-                self._episode_index().pop((int(old_start), env_idx), None)
+                self._complete.pop((int(old_start), env_idx), None)
                 self._complete_arrays = None
         if (self._running_steps >= self.buffer_size).any():
             # The running episode would overwrite its own beginning: refuse rather than corrupt it.
@@ -235,7 +172,7 @@ class EpisodicReplayBuffer(ReplayBuffer):
                 "increase buffer_size"
             )
         self.ep_start[self.pos] = self._current_ep_start
-        if getattr(self, "privileged_state_dim", 0):
+        if self.privileged_state_dim:
             self._store_states(infos)
         super().add(obs, next_obs, action, reward, done, infos)
         self._running_steps += 1
@@ -248,9 +185,9 @@ class EpisodicReplayBuffer(ReplayBuffer):
         rows = np.arange(start, start + length) % self.buffer_size
         self.ep_length[rows, env_idx] = length
         if length > 0:
-            if getattr(self, "return_discount", None) is not None:
+            if self.return_discount is not None:
                 self._store_returns(rows, env_idx)
-            self._episode_index()[(int(start), env_idx)] = int(length)
+            self._complete[(int(start), env_idx)] = int(length)
             self._complete_arrays = None
         self._current_ep_start[env_idx] = self.pos
         self._running_steps[env_idx] = 0
@@ -312,19 +249,10 @@ class EpisodicReplayBuffer(ReplayBuffer):
         self._current_ep_start[:] = 0
         self._running_steps[:] = 0
 
-    def _episode_index(self) -> dict[tuple[int, int], int]:
-        """The complete-episode index; rebuilt by one scan for a buffer pickled before it existed."""
-        if getattr(self, "_complete", None) is None:
-            rows = np.arange(self.buffer_size)[:, None]
-            starts, envs = np.nonzero((self.ep_length > 0) & (self.ep_start == rows))
-            self._complete = {(int(r), int(e)): int(self.ep_length[r, e]) for r, e in zip(starts, envs, strict=True)}
-            self._complete_arrays = None
-        return self._complete
-
     def _episode_starts(self) -> tuple[np.ndarray, np.ndarray]:
         """(row, env) indices of the first step of every complete episode."""
-        if getattr(self, "_complete_arrays", None) is None:
-            keys = np.array(sorted(self._episode_index()), dtype=np.int64).reshape(-1, 2)
+        if self._complete_arrays is None:
+            keys = np.array(sorted(self._complete), dtype=np.int64).reshape(-1, 2)
             self._complete_arrays = (keys[:, 0], keys[:, 1])
         return self._complete_arrays
 
@@ -383,26 +311,12 @@ class EpisodicReplayBuffer(ReplayBuffer):
         dones = self.dones[rows, cols] * (1 - self.timeouts[rows, cols])
         observations, actions = self.observations[rows, cols], self.actions[rows, cols]
         next_observations = self.next_observations[rows, cols]
-        if getattr(self, "privileged_state_dim", 0):
+        if self.privileged_state_dim:
             states, next_states = self.states[rows, cols], self.next_states[rows, cols]
-        else:  # buffers without a privileged state (or pickled before it existed) give empty (N, L, 0) arrays
+        else:  # without a privileged state: empty (N, L, 0) arrays
             states = next_states = np.zeros((*rows.shape, 0), dtype=np.float32)
-        mirror_observation = getattr(self, "mirror_observation", None)  # None in buffers pickled before it
-        if mirror_observation is not None:
-            # Reflect whole sequences (burn-in included), so the memory sees one consistent world. The
-            # draw happens only with mirroring on, so default sampling keeps its random stream.
-            reflect = np.random.random(len(start_rows)) < 0.5  # noqa: NPY002
-
-            def reflected(array: np.ndarray, signs: np.ndarray) -> np.ndarray:
-                return np.where(reflect.reshape((-1, 1) + (1,) * (array.ndim - 2)), array * signs, array)
-
-            observations = reflected(observations, mirror_observation)
-            next_observations = reflected(next_observations, mirror_observation)
-            actions = reflected(actions, self.mirror_action)
-            if getattr(self, "mirror_state", None) is not None:
-                states, next_states = reflected(states, self.mirror_state), reflected(next_states, self.mirror_state)
         returns = None
-        if getattr(self, "return_discount", None) is not None:
+        if self.return_discount is not None:
             if env is not None and getattr(env, "norm_reward", False):
                 raise ValueError("return_discount needs unnormalised rewards: the stored returns are sums of the "
                                  "raw rewards, the VecNormalize env normalises them (norm_reward=True)")

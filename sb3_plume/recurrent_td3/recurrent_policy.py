@@ -46,6 +46,10 @@ class RecurrentTD3Policy(BasePolicy):
         (o_t, s_t, a_t), the cheaper asymmetric variant
     :param zero_initial_action: Start the actor's output layer at zero, so that its first actions are 0: a
         residual agent (the env's ``residual_to``) then starts as its base navigator (residual policy learning)
+    :param actor_lr_scale: The actor's learning rate is the algorithm's times this, in (0, 10] (1: the critics'):
+        below 1 to fine-tune a pretrained actor (e.g. a residual one) while its critics catch up
+    :param max_grad_norm: Clip the gradient norm of actor and critics to this value before each optimizer step
+        (``None``: no clip, the paper); recurrent gradients through long episodes can explode
     :param optimizer_class: The optimizer to use, ``th.optim.Adam`` by default
     :param optimizer_kwargs: Additional keyword arguments, excluding the learning rate, to pass to the optimizer
     :param normalize_images: Unused (observations are vectors); kept for SB3's constructor contract
@@ -72,6 +76,8 @@ class RecurrentTD3Policy(BasePolicy):
         privileged_state_dim: int = 0,
         critic_memory: bool = True,
         zero_initial_action: bool = False,
+        actor_lr_scale: float = 1.0,
+        max_grad_norm: float | None = 10.0,
         optimizer_class: type[th.optim.Optimizer] = th.optim.Adam,
         optimizer_kwargs: dict[str, Any] | None = None,
         normalize_images: bool = False,
@@ -101,6 +107,13 @@ class RecurrentTD3Policy(BasePolicy):
         self.privileged_state_dim = int(privileged_state_dim)
         self.critic_memory = bool(critic_memory)
         self.zero_initial_action = bool(zero_initial_action)
+        scale = actor_lr_scale
+        if isinstance(scale, bool) or not (isinstance(scale, int | float) and 0 < scale <= 10):
+            raise ValueError(f"actor_lr_scale={actor_lr_scale!r} must be a number in (0, 10]")
+        self.actor_lr_scale = float(actor_lr_scale)
+        if max_grad_norm is not None and not (isinstance(max_grad_norm, int | float) and max_grad_norm > 0):
+            raise ValueError(f"max_grad_norm={max_grad_norm!r} must be None (no clip) or a number > 0")
+        self.max_grad_norm = max_grad_norm
         self.obs_dim = int(np.prod(observation_space.shape))
         self.action_dim = get_action_dim(action_space)
         self._build(lr_schedule)
@@ -129,7 +142,7 @@ class RecurrentTD3Policy(BasePolicy):
         # Targets are only updated by polyak averaging.
         self.actor_target.requires_grad_(False)
         self.critic_target.requires_grad_(False)
-        self.actor.optimizer = self._make_optimizer(self.actor, lr_schedule(1))  # type: ignore[assignment]
+        self.actor.optimizer = self._make_optimizer(self.actor, lr_schedule(1) * self.actor_lr_scale)  # type: ignore[assignment]
         self.critic.optimizer = self._make_optimizer(self.critic, lr_schedule(1))  # type: ignore[assignment]
         self.actor_target.train(False)
         self.critic_target.train(False)
@@ -151,6 +164,8 @@ class RecurrentTD3Policy(BasePolicy):
             privileged_state_dim=self.privileged_state_dim,
             critic_memory=self.critic_memory,
             zero_initial_action=self.zero_initial_action,
+            actor_lr_scale=self.actor_lr_scale,
+            max_grad_norm=self.max_grad_norm,
             optimizer_class=self.optimizer_class,
             optimizer_kwargs=self.optimizer_kwargs,
         )

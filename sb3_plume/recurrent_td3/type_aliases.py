@@ -34,20 +34,3 @@ class EpisodicReplayBufferSamples(NamedTuple):
     next_states: th.Tensor
     returns: th.Tensor | None = None
     return_known: th.Tensor | None = None
-
-
-class Demonstration(NamedTuple):
-    """One episode of an expert (a hand-coded controller, a person, another agent), for
-    :meth:`~sb3_plume.recurrent_td3.RecurrentTD3.add_demonstrations`.
-
-    ``observations`` holds the T + 1 observations o_0 … o_T (shaped (T + 1, *obs_shape)), ``actions`` the T
-    actions a_0 … a_{T-1} in the env's units (shaped (T, *action_shape)) and ``rewards`` the T rewards.
-    ``terminated``: the episode ended in a terminal state after a_{T-1} (no bootstrap); ``truncated``: it
-    was cut by a time limit (bootstrapped). Neither: an unfinished piece, bootstrapped from o_T.
-    """
-
-    observations: np.ndarray
-    actions: np.ndarray
-    rewards: np.ndarray
-    terminated: bool
-    truncated: bool

@@ -3,7 +3,7 @@
 A script, not a test: ``python benchmarks/bench_dagger_fit.py``. One torch thread; the network of
 ``zoo_configs/probes/rtd3_recipe_position_logdelta.yml`` (64 units, the shipped student's); batches of 32 random
 episodes of 300 steps (a DAgger round's typical padded length). The rows take turns, one block of steps each
-per round. ``autocast_dtype="auto"`` picks bf16 only where the CPU computes it natively (AMX or AVX-512-BF16):
+per round. ``autocast="auto"`` picks bf16 only where the CPU computes it natively (AMX or AVX-512-BF16):
 where torch emulates bf16 (e.g. an AVX2-only CPU) the bf16 row is several times slower than fp32, which is what
 ``auto`` avoids. Results go to ``results/benchmarks.md`` (section ``dagger_fit``).
 """
@@ -25,7 +25,7 @@ from benchmarks.report import load_line, write_section  # noqa: E402
 from sb3_plume.experiments.settings import load_hyperparams  # noqa: E402
 from sb3_plume.experiments.training import build_model, make_training_env, split_hyperparams  # noqa: E402
 from sb3_plume.imitation.dagger import RelabelledEpisode, fit_actor  # noqa: E402
-from sb3_plume.recurrent_td3.recurrent_td3 import native_bfloat16, resolve_autocast_dtype  # noqa: E402
+from sb3_plume.recurrent_td3.precision import native_bfloat16, resolve_autocast_dtype  # noqa: E402
 
 CONFIG = Path("zoo_configs/probes/rtd3_recipe_position_logdelta.yml")
 
@@ -44,7 +44,7 @@ def main() -> None:
                                   rng.uniform(-1, 1, (300, 1)).astype(np.float32), False) for _ in range(64)]
     models = {}
     for dtype in (None, "bfloat16"):
-        models[dtype] = build_model("rtd3", {**kwargs, "autocast_dtype": dtype},
+        models[dtype] = build_model("rtd3", {**kwargs, "autocast": dtype},
                                     make_training_env(2.0, 0, env_kwargs, 1), 0)
         fit_actor(models[dtype], episodes, 1, 32, rng)  # warm-up
     times: dict[str | None, list[float]] = {dtype: [] for dtype in models}
@@ -61,9 +61,9 @@ def main() -> None:
         "One `fit_actor` step (batch of 32 episodes of 300 steps, the 64-unit student of "
         f"`{CONFIG}`, one torch thread), {args.rounds} rounds of {args.steps} steps per row, the rows taking "
         "turns. Milliseconds per step.", "",
-        "| autocast_dtype | min ms | median ms | median / fp32 |", "|---|---|---|---|", *lines, "",
+        "| autocast | min ms | median ms | median / fp32 |", "|---|---|---|---|", *lines, "",
         f"This CPU computes bf16 natively: {native_bfloat16('cpu')} (torch capability "
-        f"{th.backends.cpu.get_cpu_capability()}), so `autocast_dtype=\"auto\"` runs "
+        f"{th.backends.cpu.get_cpu_capability()}), so `autocast=\"auto\"` runs "
         f"{resolve_autocast_dtype('auto', 'cpu') or 'fp32'} here.",
         load_line(load_before, os.getloadavg()[0]) + ".",
     ])

@@ -3,8 +3,8 @@
 A script, not a test: ``python benchmarks/bench_rtd3_update.py``. One torch thread. It measures the
 default configuration (separate RNNs for actor, Q1 and Q2; the actor loss recomputes Q1's memory
 with the updated critic) and each speed lever alone and combined: ``reuse_critic_memory``,
-``share_critic_rnn``, bf16 autocast of the recurrent passes (``autocast_dtype="bfloat16"``) and of the MLP
-heads too (``autocast_heads=True``), and
+``share_critic_rnn``, bf16 autocast of the recurrent passes (``autocast="bfloat16"``) and of the MLP
+heads too (``autocast="bfloat16+heads"``), and
 training windows (``sequence_length=48, burn_in=16``: 64-step sequences, batch 64 windows, i.e.
 3,072 loss steps against 6,400 padded steps of whole episodes), at hidden sizes 128 and 64, and RDPG, and
 ``rtd3.yml`` with its memory tensors cast to fp32 between the RNNs and the bf16 heads (what the code before
@@ -29,6 +29,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__)))) 
 
 from benchmarks.report import load_line, write_section  # noqa: E402
 from sb3_plume.recurrent_td3 import RDPG, RecurrentTD3  # noqa: E402
+from sb3_plume.recurrent_td3.precision import UpdatePrecision  # noqa: E402
 
 N_EPISODES, T, TARGET_MS, FAST_TARGET_MS = 32, 200, 150.0, 80.0
 
@@ -47,8 +48,8 @@ class PlumeShapedEnv(gym.Env):
 
 
 WINDOWS = dict(sequence_length=48, burn_in=16, batch_size=64)
-BF16 = dict(autocast_dtype="bfloat16")
-BF16_HEADS = dict(autocast_dtype="bfloat16", autocast_heads=True)  # the MLP heads in bf16 too
+BF16 = dict(autocast="bfloat16")
+BF16_HEADS = dict(autocast="bfloat16+heads")  # the MLP heads in bf16 too
 
 
 def build(algo: type[RecurrentTD3], hidden: int, share: bool, reuse: bool, **kwargs) -> RecurrentTD3:
@@ -72,11 +73,19 @@ def build(algo: type[RecurrentTD3], hidden: int, share: bool, reuse: bool, **kwa
     return model
 
 
-class FP32MemoryTD3(RecurrentTD3):
-    """RecurrentTD3 whose recurrent passes return fp32 under bf16 heads too (the code before commit 1a4efa4), for the
-    same-process comparison with the bf16 memory tensors that ``autocast_heads`` now keeps."""
+class FP32MemoryPrecision(UpdatePrecision):
+    """Recurrent passes that return fp32 under bf16 heads too (the code before commit 1a4efa4)."""
 
-    _fp32_memory = True
+    fp32_memory = True  # type: ignore[assignment]
+
+
+class FP32MemoryTD3(RecurrentTD3):
+    """RecurrentTD3 with :class:`FP32MemoryPrecision`, for the same-process comparison with the bf16 memory tensors
+    that ``"+heads"`` now keeps."""
+
+    def _setup_model(self) -> None:
+        super()._setup_model()
+        self.precision.__class__ = FP32MemoryPrecision
 
 
 def time_updates(models: list[RecurrentTD3], repeats: int) -> list[tuple[float, float]]:

@@ -42,10 +42,9 @@ from sb3_plume.experiments.settings import (  # noqa: E402
 PAPER = "rtd3.yml"
 #: rtd3.yml with every speed lever off: the paper as the previous release ran it (one env, whole episodes
 #: of batch 32, fp32, Q1 memory recomputed, gradients clipped at 10).
-NO_LEVERS = {"n_envs": 1, "train_freq": [1, "episode"], "gradient_steps_per_episode": None, "autocast_dtype": None,
-             "autocast_heads": False,
+NO_LEVERS = {"n_envs": 1, "train_freq": [1, "episode"], "gradient_steps_per_episode": None, "autocast": None,
              "reuse_critic_memory": False, "sequence_length": None, "burn_in": 0, "batch_size": 32,
-             "max_grad_norm": 10.0}
+             "policy_kwargs": "dict(net_arch=[128], features_dim=128, rnn_hidden_size=128, max_grad_norm=10.0)"}
 BATCHED_8 = {"n_envs": 8, "train_freq": [16, "step"], "gradient_steps_per_episode": 1.0}
 BATCHED_16 = {"n_envs": 16, "train_freq": [8, "step"], "gradient_steps_per_episode": 1.0}
 WINDOWS = {"sequence_length": 48, "burn_in": 16, "batch_size": 64}
@@ -53,16 +52,17 @@ WINDOWS = {"sequence_length": 48, "burn_in": 16, "batch_size": 64}
 VARIANTS: dict[str, tuple[str, str, dict]] = {
     "paper, no levers": ("rtd3", PAPER, NO_LEVERS),
     "paper + reuse_critic_memory": ("rtd3", PAPER, {**NO_LEVERS, "reuse_critic_memory": True}),
-    "paper + bf16": ("rtd3", PAPER, {**NO_LEVERS, "autocast_dtype": "bfloat16"}),
+    "paper + bf16": ("rtd3", PAPER, {**NO_LEVERS, "autocast": "bfloat16"}),
     "paper + windows 48+16": ("rtd3", PAPER, {**NO_LEVERS, **WINDOWS}),
     "paper + n_envs 8": ("rtd3", PAPER, {**NO_LEVERS, **BATCHED_8}),
     "paper + n_envs 16": ("rtd3", PAPER, {**NO_LEVERS, **BATCHED_16}),
-    "rtd3.yml as shipped (all levers, fp32)": ("rtd3", PAPER, {"autocast_dtype": None, "autocast_heads": False}),
+    "rtd3.yml as shipped (all levers, fp32)": ("rtd3", PAPER, {"autocast": None}),
     "rtd3.yml as shipped (all levers, n_envs 16)": ("rtd3", PAPER, BATCHED_16),
     "rtd3.yml as shipped (all levers)": ("rtd3", PAPER, {}),
-    "rtd3.yml, heads in fp32 (bf16 recurrent passes only)": ("rtd3", PAPER, {"autocast_heads": False}),
-    "rtd3.yml, heads in fp32, n_envs 16": ("rtd3", PAPER, {"autocast_heads": False, **BATCHED_16}),
-    "rtd3_recipe.yml (64 units, shared critic RNN, 4 updates/ep)": ("rtd3", "rtd3_recipe.yml", {}),
+    "rtd3.yml, heads in fp32 (bf16 recurrent passes only)": ("rtd3", PAPER, {"autocast": "auto"}),
+    "rtd3.yml, heads in fp32, n_envs 16": ("rtd3", PAPER, {"autocast": "auto", **BATCHED_16}),
+    "rtd3_asymmetric_position.yml (64 units, shared and privileged critic, 4 updates/ep)":
+        ("rtd3", "rtd3_asymmetric_position.yml", {}),
     "rdpg": ("rdpg", "rdpg.yml", {}),
     "td3": ("td3", "td3.yml", {}),
 }

@@ -33,10 +33,10 @@ POMDP_PRESET = dict(
     train_freq=(1, "episode"),
     gradient_steps=-1,          # as many gradient steps as env steps collected
     learning_starts=1_000,
-    max_grad_norm=None,
     reuse_critic_memory=True,
-    autocast_dtype="auto",      # bf16 where the CPU (AMX, AVX-512-BF16) or GPU computes it natively, else fp32
-    policy_kwargs=dict(features_dim=64, rnn_hidden_size=64, net_arch=[64, 64], share_critic_rnn=True),
+    autocast="auto",            # bf16 where the CPU (AMX, AVX-512-BF16) or GPU computes it natively, else fp32
+    policy_kwargs=dict(features_dim=64, rnn_hidden_size=64, net_arch=[64, 64], share_critic_rnn=True,
+                       max_grad_norm=None),
 )
 
 

@@ -143,10 +143,11 @@ def test_shipped_configs_are_valid() -> None:
         assert hp["gamma"] == 0.9
         if algo != "ppo_lstm":
             assert hp["noise_std"] == pytest.approx(10 / 90, abs=1e-3) and hp["tau"] == 0.01
-    # Every variant config (and experiment config) loads for the algorithm it is named after.
-    for path in sorted([*CONFIG_DIR.glob("*.yml"), *CONFIG_DIR.glob("experiments/*.yml")]):
-        algo = next(a for a in sorted(ALGORITHMS, key=len, reverse=True) if path.stem.startswith(a))
-        assert load_hyperparams(path, algo)["policy"]
+    # Every shipped recipe loads for the algorithm it is named after (the research record's configs name the
+    # commit they ran at).
+    for name in ("rtd3_asymmetric_position", "rtd3_residual", "rtd3_dagger", "rdpg_asymmetric", "td3_recipe"):
+        algo = next(a for a in sorted(ALGORITHMS, key=len, reverse=True) if name.startswith(a))
+        assert load_hyperparams(CONFIG_DIR / f"{name}.yml", algo)["policy"]
 
 
 @pytest.mark.parametrize("algo", ["rtd3", "rdpg", "ppo_lstm"])

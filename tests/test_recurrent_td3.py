@@ -151,6 +151,21 @@ def test_rdpg_is_one_critic_without_smoothing():
     assert len(make_model().critic.q_networks) == 2
 
 
+def test_rdpg_takes_recurrent_td3s_keywords_and_refuses_the_ones_it_fixes(tmp_path):
+    from sb3_plume.experiments.settings import accepted_keys
+
+    model = make_model(RDPG, monte_carlo_weight=0.5, critic_warmup_steps=3, sequence_length=4, burn_in=2)
+    assert model.replay_buffer.return_discount == model.gamma and model.replay_buffer.sequence_length == 4
+    model.learn(60)
+    model.save(tmp_path / "rdpg")
+    loaded = RDPG.load(tmp_path / "rdpg")
+    assert (loaded.monte_carlo_weight, loaded.critic_warmup_steps, len(loaded.critic.q_networks)) == (0.5, 3, 1)
+    with pytest.raises(ValueError, match=r"RDPG fixes policy_delay=1, target_policy_noise=0.0; use RecurrentTD3"):
+        make_model(RDPG, policy_delay=2, target_policy_noise=0.2)
+    # The configs of `sb3_plume train --algo rdpg` accept the same keywords, less the fixed ones.
+    assert accepted_keys("rtd3") - accepted_keys("rdpg") == set(RDPG.fixed_keywords)
+
+
 def test_gru_option():
     model = make_model(policy_kwargs=dict(TINY, rnn_type="gru")).learn(60)
     assert isinstance(model.actor.memory.rnn, th.nn.GRU)

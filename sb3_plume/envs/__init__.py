@@ -8,8 +8,9 @@ from typing import Any
 
 import gymnasium as gym
 
+from sb3_plume.envs.config import EpisodeDistribution, RobotConfig, SensorConfig, TaskConfig
 from sb3_plume.envs.plume_tracking import PlumeTrackingEnv
-from sb3_plume.envs.task import PlumeTask, TaskConfig
+from sb3_plume.envs.task import PlumeTask
 
 PLUME_TRACKING_ID = "sb3_plume/PlumeTracking-v0"
 
@@ -28,4 +29,5 @@ def __getattr__(name: str) -> Any:
     raise AttributeError(f"module 'sb3_plume.envs' has no attribute {name!r}")
 
 
-__all__ = ["PLUME_TRACKING_ID", "PlumeTask", "PlumeTrackingEnv", "PlumeTrackingVecEnv", "TaskConfig", "register_envs"]
+__all__ = ["PLUME_TRACKING_ID", "EpisodeDistribution", "PlumeTask", "PlumeTrackingEnv", "PlumeTrackingVecEnv",
+           "RobotConfig", "SensorConfig", "TaskConfig", "register_envs"]

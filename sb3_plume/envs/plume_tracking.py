@@ -2,16 +2,61 @@
 
 from __future__ import annotations
 
-import math
+import dataclasses
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from sb3_plume.envs.task import PlumeTask, TaskConfig
-from sb3_plume.envs.teacher_labels import TeacherLabels, residual_gates
+from sb3_plume.envs.config import (
+    REWARD_DETECTION,
+    EpisodeDistribution,
+    RobotConfig,
+    SensorConfig,
+    TaskConfig,
+    from_mapping,
+)
+from sb3_plume.envs.task import PlumeTask
 from sb3_plume.simulator import PlumeConfig
+
+#: Keywords of earlier versions and where each now lives (for the error that meets an old config).
+MOVED_KEYWORDS = {
+    **{name: "robot" for name in ("speed", "step_seconds", "max_turn", "success_radius")},
+    **{name: "sensor" for name in ("sensor_time_constant", "wind_noise_std", "wind_obs_max", "delta_max")},
+    **{name: "episodes" for name in ("start_margin", "min_start_distance", "downwind_start_probability",
+                                     "random_source", "source_margin", "zeta_range", "wind_angle_range",
+                                     "replay_zetas", "replay_zeta_probability", "skip_ended_presearch",
+                                     "end_diverged_episodes")},
+}
+#: Research aids of earlier versions that are wrappers now (sb3_plume.envs.wrappers).
+WRAPPER_KEYWORDS = {"observe_position": "ObservePosition", "delta_encoding": "LogDelta",
+                    "observe_wind_spread": "ObserveWindSpread", "residual_to": "ResidualControl",
+                    "residual_after_detection": "ResidualControl", "residual_wall_margin": "ResidualControl",
+                    "residual_delay": "ResidualControl", "distance_shaping": "DistanceShaping",
+                    "shaping_gamma": "DistanceShaping"}
+
+
+def unknown_keywords_message(unknown: dict[str, Any]) -> str:
+    """One line naming each unknown env keyword and, for one of an earlier version, where it lives now."""
+    hints = []
+    for name in sorted(unknown):
+        if name in MOVED_KEYWORDS:
+            hints.append(f"{name} (a field of {MOVED_KEYWORDS[name]}={{'{name}': ...}})")
+        elif name in WRAPPER_KEYWORDS:
+            hints.append(f"{name} (now the wrapper sb3_plume.envs.wrappers.{WRAPPER_KEYWORDS[name]})")
+        elif name == "teacher":
+            hints.append("teacher (removed: teacher labels are no longer part of the env)")
+        else:
+            hints.append(name)
+    return f"PlumeTrackingEnv got unknown keyword(s): {', '.join(hints)}"
+
+
+def observation_space(task: TaskConfig) -> spaces.Box:
+    """The space of eq. 2's observation (vx, vy, ux, uy, delta) under ``task``'s robot and sensor."""
+    v, w = task.robot.speed, task.sensor.wind_obs_max
+    return spaces.Box(low=np.array([-v, -v, -w, -w, 0.0], dtype=np.float32),
+                      high=np.array([v, v, w, w, 1.0], dtype=np.float32), dtype=np.float32)
 
 
 class PlumeTrackingEnv(gym.Env):
@@ -156,63 +201,39 @@ class PlumeTrackingEnv(gym.Env):
         source: tuple[float, float] = (20.0, 0.0),
         start: tuple[float, float] | None = None,
         max_episode_seconds: float = 200.0,
-        threshold: float = 100.0,
+        threshold: float | None = None,
         timeout_is_terminal: bool = True,
         zigzag_presearch: bool = True,
+        detection_reward: float = REWARD_DETECTION,
+        robot: RobotConfig | dict[str, Any] | None = None,
+        sensor: SensorConfig | dict[str, Any] | None = None,
+        episodes: EpisodeDistribution | dict[str, Any] | None = None,
         plume_config: PlumeConfig | None = None,
         render_mode: str | None = None,
-        teacher: dict[str, Any] | None = None,
-        residual_to: dict[str, Any] | None = None,
-        residual_after_detection: bool = False,
-        residual_wall_margin: float = 0.0,
-        residual_delay: float = 0.0,
-        **task_kwargs: Any,
+        **unknown: Any,
     ) -> None:
+        if unknown:
+            raise TypeError(unknown_keywords_message(unknown))
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r} must be None or one of {self.metadata['render_modes']}")
         base = plume_config if plume_config is not None else PlumeConfig()
         plume = base.replace(zeta=float(zeta), mean_wind=tuple(map(float, mean_wind)),
                              source=tuple(map(float, source)))
-        unknown = set(task_kwargs) - set(TaskConfig.__dataclass_fields__)
-        if unknown:
-            raise TypeError(f"unknown keyword arguments {sorted(unknown)!r}")
-        task = TaskConfig(
-            start=None if start is None else (float(start[0]), float(start[1])),
-            max_episode_seconds=float(max_episode_seconds), threshold=float(threshold),
-            timeout_is_terminal=bool(timeout_is_terminal), zigzag_presearch=bool(zigzag_presearch), **task_kwargs,
+        sensor = from_mapping(SensorConfig, sensor, "sensor")
+        if threshold is not None:
+            sensor = dataclasses.replace(sensor, threshold=float(threshold))
+        episodes = from_mapping(EpisodeDistribution, episodes, "episodes")
+        if start is not None:
+            episodes = dataclasses.replace(episodes, start=(float(start[0]), float(start[1])))
+        self.task_config = TaskConfig(
+            robot=from_mapping(RobotConfig, robot, "robot"), sensor=sensor, episodes=episodes,
+            max_episode_seconds=float(max_episode_seconds), timeout_is_terminal=bool(timeout_is_terminal),
+            zigzag_presearch=bool(zigzag_presearch), detection_reward=float(detection_reward),
         )
-        self.task = PlumeTask(plume, task, n=1)
-        self.teacher = None if teacher is None else TeacherLabels(1, teacher, plume.x_range, plume.y_range)
-        self.residual_base = None if residual_to is None else TeacherLabels(1, residual_to, plume.x_range,
-                                                                             plume.y_range)
-        half_side = 0.5 * min(plume.x_range[1] - plume.x_range[0], plume.y_range[1] - plume.y_range[0])
-        if not (math.isfinite(residual_wall_margin) and 0.0 <= residual_wall_margin < half_side):
-            raise ValueError(f"residual_wall_margin={residual_wall_margin!r} must be in [0, {half_side:g}) m")
-        # A delay past the episode's end is allowed: a shorter evaluation of an agent trained with the delay (its
-        # manifest's keywords) then opens the gate at the first detection only.
-        if not (math.isfinite(residual_delay) and residual_delay >= 0.0):
-            raise ValueError(f"residual_delay={residual_delay!r} must be a finite number of seconds >= 0")
-        # Each gate says when the agent's correction counts, so without a navigator to correct it means nothing.
-        gates = {"residual_after_detection": residual_after_detection, "residual_wall_margin": residual_wall_margin,
-                 "residual_delay": residual_delay}
-        for name, value in gates.items():
-            if value and residual_to is None:
-                raise ValueError(f"{name}={value!r} needs residual_to (the navigator the agent corrects)")
-        self.residual_after_detection = bool(residual_after_detection)
-        self.residual_wall_margin = float(residual_wall_margin)
-        self.residual_delay = float(residual_delay)
-        self._base_action = np.zeros(1, dtype=np.float32)  # the navigator's action in the current state
+        self.plume_config = plume
+        self.task = PlumeTask(plume, self.task_config, n=1)
         self.render_mode = render_mode
-        v, w = task.speed, task.wind_obs_max
-        low, high = [-v, -v, -w, -w, 0.0], [v, v, w, w, 1.0]
-        if task.observe_position:
-            low, high = low + [-1.0, -1.0], high + [1.0, 1.0]
-        if task.observe_wind_spread:
-            low, high = low + [0.0], high + [math.pi]
-        if self.residual_base is not None:
-            low, high = low + [-1.0], high + [1.0]
-        self.observation_space = spaces.Box(low=np.array(low, dtype=np.float32), high=np.array(high, dtype=np.float32),
-                                            dtype=np.float32)
+        self.observation_space = observation_space(self.task_config)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self._ids = np.array([0])
         self._renderer = None
@@ -238,34 +259,20 @@ class PlumeTrackingEnv(gym.Env):
         self._episode_started = True
         if self.render_mode == "human":
             self.render()
-        info = self._info(found=False)
-        if self.residual_base is not None:
-            self._base_action = self.residual_base.begin(0, info)
-        return self._obs(), info if self.teacher is None else self.teacher.start(0, info)
+        return self._obs(), self._info(found=False)
 
     def step(self, action):
         if not self._episode_started:
             raise RuntimeError("call reset() before step()")
-        action = np.asarray(action, dtype=np.float32)
-        if self.residual_base is not None:
-            gate = residual_gates(self.task, self._ids, self.residual_after_detection, self.residual_wall_margin,
-                                  self.residual_delay)
-            action = np.clip(gate * action.reshape(1) + self._base_action, -1.0, 1.0)
-        reward, terminated, truncated, found = self.task.step(action, self._ids)
+        reward, terminated, truncated, found = self.task.step(np.asarray(action, dtype=np.float32), self._ids)
         if terminated[0] or truncated[0]:
             self._episode_started = False
         if self.render_mode == "human":
             self.render()
-        info = self._info(bool(found[0]))
-        if self.residual_base is not None:
-            self._base_action = self.residual_base.action(0, info)
-        if self.teacher is not None:
-            info = self.teacher.label(0, info)
-        return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+        return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), self._info(bool(found[0]))
 
     def _obs(self) -> np.ndarray:
-        obs = self.task.observation(self._ids)[0]
-        return obs if self.residual_base is None else np.concatenate([obs, self._base_action])
+        return self.task.observation(self._ids)[0]
 
     def _info(self, found: bool) -> dict[str, Any]:
         info = self.task.info(0)

@@ -14,7 +14,6 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices,
 
 from sb3_plume.envs.plume_tracking import PlumeTrackingEnv
 from sb3_plume.envs.task import PlumeTask
-from sb3_plume.envs.teacher_labels import TeacherLabels, residual_gates
 
 
 class PlumeTrackingVecEnv(VecEnv):
@@ -29,9 +28,9 @@ class PlumeTrackingVecEnv(VecEnv):
         (``seed()`` is ignored), so episode ``k`` meets the same plume whatever ran before it — what
         lets a resumed training run replay the same episodes
     :param first_episodes: episodes each env has already run (with ``episode_seed``, when resuming)
-    :param env_kwargs: keyword arguments of :class:`PlumeTrackingEnv` (``render_mode`` excepted; ``teacher``
-        labels every robot's states with a navigator of its own, and ``residual_to`` gives every robot its own
-        base navigator)
+    :param env_kwargs: keyword arguments of :class:`PlumeTrackingEnv` (``render_mode`` excepted). The research aids
+        of :mod:`sb3_plume.envs.wrappers` wrap this env with their ``Vec...`` twins, which read ``plume_config``,
+        ``task_config`` and the infos (step infos and ``reset_infos``), never the robots' state arrays
     """
 
     def __init__(self, n_envs: int = 16, episode_seed: Callable[[int, int], int] | None = None,
@@ -40,19 +39,10 @@ class PlumeTrackingVecEnv(VecEnv):
             raise ValueError(f"n_envs={n_envs!r} must be an integer >= 1")
         if env_kwargs.get("render_mode") is not None:
             raise ValueError("PlumeTrackingVecEnv does not render; use PlumeTrackingEnv(render_mode=...)")
-        teacher = env_kwargs.pop("teacher", None)
-        residual_to = env_kwargs.get("residual_to")
         # One template env validates the keywords and defines the spaces and configs.
         template = PlumeTrackingEnv(**env_kwargs)
-        self.task = PlumeTask(template.task.plume_config, template.task.task, n=int(n_envs))
-        config = template.task.plume_config
-        self.teacher = None if teacher is None else TeacherLabels(int(n_envs), teacher, config.x_range, config.y_range)
-        self.residual_base = None if residual_to is None else TeacherLabels(int(n_envs), residual_to, config.x_range,
-                                                                             config.y_range)
-        self._base_actions = np.zeros((int(n_envs), 1), dtype=np.float32)  # each base navigator's current action
-        self.residual_after_detection = template.residual_after_detection
-        self.residual_wall_margin = template.residual_wall_margin
-        self.residual_delay = template.residual_delay
+        self.plume_config, self.task_config = template.plume_config, template.task_config
+        self.task = PlumeTask(self.plume_config, self.task_config, n=int(n_envs))
         self._rngs = [np.random.default_rng() for _ in range(int(n_envs))]
         self._actions = np.zeros((int(n_envs), 1), dtype=np.float32)
         self._all = np.arange(int(n_envs))
@@ -74,14 +64,10 @@ class PlumeTrackingVecEnv(VecEnv):
             self.reset_infos[i] = self._first_info(i)
         self._reset_seeds()
         self._reset_options()
-        return self._observation(self.task.observation())
+        return self.task.observation()
 
     def step_async(self, actions: np.ndarray) -> None:
         self._actions = np.asarray(actions, dtype=np.float32).reshape(self.num_envs, 1)
-        if self.residual_base is not None:
-            gates = residual_gates(self.task, self._all, self.residual_after_detection,
-                                   self.residual_wall_margin, self.residual_delay)[:, None]
-            self._actions = np.clip(gates * self._actions + self._base_actions, -1.0, 1.0)
 
     def step_wait(self) -> VecEnvStepReturn:
         reward, terminated, truncated, found = self.task.step(self._actions[:, 0], self._all)
@@ -90,34 +76,21 @@ class PlumeTrackingVecEnv(VecEnv):
         infos: list[dict[str, Any]] = []
         for i in range(self.num_envs):
             info = self.task.info(i)
-            if self.teacher is not None:
-                info = self.teacher.label(i, info)
-            if self.residual_base is not None:
-                self._base_actions[i] = self.residual_base.action(i, info)
             info["is_success"] = bool(found[i])
             info["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
             if dones[i]:
-                info["terminal_observation"] = self._observation(obs[i:i + 1], [i])[0]
+                info["terminal_observation"] = obs[i].copy()
                 self.task.reset(i, self._episode_rng(i))
                 self.reset_infos[i] = self._first_info(i)  # the next episode's first info, as DummyVecEnv keeps it
                 obs[i] = self.task.observation(np.array([i]))[0]
             infos.append(info)
-        return self._observation(obs), reward.astype(np.float32), dones, infos
-
-    def _observation(self, obs: np.ndarray, ids: Sequence[int] | None = None) -> np.ndarray:
-        """The robots' observations (rows of ``ids``, default all), ending with the base navigator's action where
-        the agent is a residual."""
-        if self.residual_base is None:
-            return obs
-        base = self._base_actions if ids is None else self._base_actions[list(ids)]
-        return np.concatenate([obs, base], axis=1)
+        return obs, reward.astype(np.float32), dones, infos
 
     def _first_info(self, i: int) -> dict[str, Any]:
-        """Env ``i``'s first info of an episode (the teacher, if any, starts on it)."""
+        """Env ``i``'s first info of an episode."""
         info = self.task.info(i)
-        if self.residual_base is not None:
-            self._base_actions[i] = self.residual_base.begin(i, info)
-        return info if self.teacher is None else self.teacher.start(i, info)
+        info["is_success"] = False
+        return info
 
     def _episode_rng(self, i: int) -> np.random.Generator:
         """The generator that resets env ``i``'s next episode (and counts the episode)."""

@@ -208,3 +208,19 @@ class TaskConfig:
         self.episodes.validate(plume)
         _check("max_episode_seconds", self.max_episode_seconds, 0.0, 1e6)
         _check("detection_reward", self.detection_reward, 0.0, 1e3, low_open=False)
+
+
+#: Env keywords that hold one of the config groups above.
+CONFIG_KEYWORDS = ("robot", "sensor", "episodes")
+
+
+def merge_env_kwargs(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
+    """``base`` updated by ``override``; the config groups (:data:`CONFIG_KEYWORDS`, given as mappings) merge field by
+    field, so a protocol's ``episodes`` and a policy's ``episodes`` both count."""
+    merged = dict(base)
+    for key, value in override.items():
+        if key in CONFIG_KEYWORDS and isinstance(merged.get(key), dict) and isinstance(value, dict):
+            merged[key] = {**merged[key], **value}
+        else:
+            merged[key] = value
+    return merged

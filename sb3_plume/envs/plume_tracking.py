@@ -92,41 +92,35 @@ class PlumeTrackingEnv(gym.Env):
     | 1 | vy = v sin(psi) | -v | v | m/s |
     | 2 | ux, measured wind | -wind_obs_max | wind_obs_max | m/s |
     | 3 | uy, measured wind | -wind_obs_max | wind_obs_max | m/s |
-    | 4 | delta, time since the last detection / delta_max, 1 before any detection (see below) | 0 | 1 | - |
-    | 5 | only with ``observe_position=True``: (x - x_centre) / half the area's width | -1 | 1 | - |
-    | 6 | only with ``observe_position=True``: (y - y_centre) / half the area's height | -1 | 1 | - |
-    | next | only with ``observe_wind_spread=True``: spread of the recent wind direction (circular std) | 0 | pi | rad |
+    | 4 | delta, time since the last detection: min(delta, delta_max) / delta_max, 1 before any detection | 0 | 1 | - |
 
-    ``observe_position=True`` (not the paper: its robot has a positioning sensor that eq. 2 leaves out) makes
-    it ``Box((7,), float32)``. ``delta_encoding="log"`` (not the paper) reports delta as
-    log(1 + delta / 1 s) / log(1 + delta_max / 1 s), which resolves the first seconds after a loss.
-    ``observe_wind_spread=True`` (not the paper) appends one more component after those: how far the measured
-    wind direction has wandered over the last ~40 s (``TaskConfig.observe_wind_spread``), a cue to the plume's
-    width before any detection.
+    Other observations (not the paper) are wrappers of :mod:`sb3_plume.envs.wrappers`: ``ObservePosition`` (the
+    robot's position scaled to [-1, 1]), ``LogDelta`` (delta on a log scale), ``ObserveWindSpread`` (how far the
+    measured wind direction has wandered over ~40 s) and ``ResidualControl`` (the agent corrects a riding
+    navigator whose action ends the observation).
 
     ## Rewards
 
     The paper's eq. 4: +1 for a step that ends above the detection threshold, 0 below it, +100 when
     the source is found, -100 when the robot leaves the area or runs out of time. ``detection_reward``
-    changes the +1 (a training choice: the evaluation counts successes and search times only).
-    ``distance_shaping`` = k adds potential-based shaping, ``shaping_gamma`` * Phi(after) - Phi(before)
-    with Phi = -k * (distance to the source in m) and Phi = 0 at the end of an episode: a policy-invariant
-    dense reward for training (it sums to k * start distance over every episode).
+    changes the +1 (a training choice: the evaluation counts successes and search times only). The wrapper
+    ``DistanceShaping`` adds potential-based shaping for training.
 
     ## Starting State
 
-    A fresh plume: 10 s of wind spin-up and 100 s of release before the robot starts. The robot starts
-    at ``start`` (or uniformly at random, at least ``min_start_distance`` m from the source and
-    ``start_margin`` m inside the walls) with a uniformly random heading; ``reset(options=...)`` can fix
-    ``start``, ``source`` and ``heading`` for one episode. With ``random_source=True`` every reset without
-    a ``source`` option first draws the source uniformly, ``source_margin`` m inside the walls.
+    A fresh plume: 10 s of wind spin-up and 100 s of release before the robot starts. The robot starts at
+    ``start`` (or uniformly at random, at least ``min_start_distance`` m from the source and ``start_margin`` m
+    inside the walls, or downwind of it with ``downwind_start_probability``) with a uniformly random heading;
+    ``reset(options=...)`` can fix ``start``, ``source`` and ``heading`` for one episode.
+    :class:`~sb3_plume.envs.config.EpisodeDistribution` also draws the source (``random_source``), zeta
+    (``zeta_range``, ``replay_zetas``) and the wind direction (``wind_angle_range``) per episode.
 
     ## Episode End
 
     - Termination: the robot is within 3 m of the source (``info["is_success"] = True``), or it left the
       area.
     - Time limit ``max_episode_seconds`` (200 s in training, 400 s in the paper's tests): a terminal
-      failure with -100 when ``timeout_is_terminal`` (the paper), a truncation with -100 otherwise.
+      failure with -100 when ``timeout_is_terminal`` (the paper), a truncation with the usual reward otherwise.
 
     ## Arguments
 
@@ -142,54 +136,37 @@ class PlumeTrackingEnv(gym.Env):
 
     - ``zeta``: turbulence, 0 to 10 (see :class:`sb3_plume.simulator.PlumeConfig` for the calibrated
       mapping to boundary noise); ``mean_wind``: U0 (m/s); ``source``: (x, y) m
-    - ``start``: (x, y) m or None (random); ``max_episode_seconds``; ``threshold`` (molecules/cm^3)
-    - ``timeout_is_terminal``, ``zigzag_presearch``, ``delta_max``, ``wind_noise_std``,
-      ``sensor_time_constant``, ``detection_reward``, ``random_source`` and the rest of
-      :class:`sb3_plume.envs.task.TaskConfig`
+    - ``start``: (x, y) m or None (random; shorthand for ``episodes.start``); ``max_episode_seconds`` (s);
+      ``threshold`` (molecules/cm^3; shorthand for ``sensor.threshold``)
+    - ``timeout_is_terminal``, ``zigzag_presearch``, ``detection_reward``: see
+      :class:`sb3_plume.envs.config.TaskConfig`
+    - ``robot``: :class:`~sb3_plume.envs.config.RobotConfig` (speed, step, turn range, success radius);
+      ``sensor``: :class:`~sb3_plume.envs.config.SensorConfig` (threshold, filter, wind noise and clip, delta_max);
+      ``episodes``: :class:`~sb3_plume.envs.config.EpisodeDistribution`. Each also as a mapping of its fields
+      (YAML: ``episodes: {random_source: true}``)
     - ``plume_config``: a full :class:`PlumeConfig`; the keywords above override its fields
     - ``render_mode``: ``"rgb_array"`` or ``"human"``
-    - ``teacher``: ``{"method": "surge-cast", "kwargs": {...}}`` (any hand-coded navigator and its arguments)
-      labels every state with that navigator's action, for RL anchored to a teacher (see Info)
-    - ``residual_to``: ``{"method": "surge-cast", "kwargs": {...}}`` makes the agent a correction of that
-      navigator (residual policy learning, Silver et al. 2018): the navigator rides along, the env executes
-      clip(navigator's action + action, -1, 1), and the observation ends with the navigator's action (one more
-      component, in [-1, 1]), so an agent that outputs 0 is the navigator after the zigzag pre-search
-    - ``residual_after_detection``: with ``residual_to``, the agent's correction counts only once odour has been
-      detected in the episode; before that the navigator searches for the plume alone (the agent's action is
-      ignored), so RL changes the tracking and not the search that must find narrow and wide plumes alike
-    - ``residual_wall_margin``: with ``residual_to``, the agent's correction counts only farther than this (m) from
-      every wall; nearer, the navigator's own wall rules act alone (the agent's action is ignored), so a correction
-      cannot walk the robot out of the area where its navigator would turn back. 0 (default): everywhere
-    - ``residual_delay``: with ``residual_to``, the agent's correction counts only from this many seconds after the
-      start, or from the episode's first detection if that comes sooner; before, the navigator searches alone (its
-      first zigzag leg runs upwind, where the plume lies from a start downwind of the source). 0 (default): from
-      the start; longer than the episode: from the first detection only
 
     ## Info
 
     ``position`` (m), ``heading`` (rad), ``wind`` (measured, m/s), ``concentration`` (sensor reading,
     molecules/cm^3), ``detected``, ``time`` (s since the start, pre-search included),
     ``time_since_detection`` (s, inf before any), ``presearch_seconds``, ``distance_to_source`` (m),
-    ``source`` (m; for evaluation, not for navigators), ``zeta``, ``is_success``, ``presearch_skipped`` (episodes a
-    reset skipped because their pre-search had ended them, with ``skip_ended_presearch``), ``plume_diverged`` and
-    ``diverged_skipped`` (with ``end_diverged_episodes``: this step's plume diverged and the episode is truncated;
-    episodes the reset skipped because their plume diverged), and
-    ``privileged_state``: a float32 vector of what decides the return but is hidden from the observation, for an
-    asymmetric critic in training (never for a policy): the source relative to the robot, the robot's position,
-    the time left, zeta and the distance to the nearest wall, each dimensionless
-    (:data:`sb3_plume.envs.task.PRIVILEGED_STATE_NAMES` defines them); with ``teacher`` it ends with one more
-    component, ``teacher_action``: the env action a hand-coded navigator riding along would take here
-    (:mod:`sb3_plume.envs.teacher_labels`).
+    ``wall_distance`` (m to the nearest wall, negative outside), ``source`` (m; for evaluation and wrappers, not for
+    navigators), ``zeta``, ``is_success``, ``presearch_skipped`` (episodes a reset skipped because their pre-search
+    had ended them, with ``episodes.skip_ended_presearch``), ``plume_diverged`` and ``diverged_skipped`` (with
+    ``episodes.end_diverged_episodes``). The wrapper ``PrivilegedState`` adds ``privileged_state`` for an asymmetric
+    critic.
 
     ## Version History
 
     - v0: initial version (F02 model, coloured boundary noise with gain 0.2 zeta^1.5, threshold 100).
-      Later additions are opt-in keywords whose defaults keep v0's behaviour: ``detection_reward``
-      (default 1, the paper), ``random_source`` (default False), ``distance_shaping`` (default 0),
-      ``observe_position`` and ``observe_wind_spread`` (default False), ``delta_encoding`` (default ``"linear"``),
-      ``replay_zetas`` (default none), ``skip_ended_presearch`` and ``end_diverged_episodes`` (default False). With
-      ``timeout_is_terminal=False`` a timeout is a plain truncation (no -100), so that bootstrapping learners are
-      not charged twice.
+      Later additions keep v0's behaviour by default: ``detection_reward`` (default 1, the paper), the episode
+      distribution's random sources, zetas, wind angles and downwind starts, ``skip_ended_presearch`` and
+      ``end_diverged_episodes`` (default off). With ``timeout_is_terminal=False`` a timeout is a plain truncation
+      (no -100). Settings grouped into ``robot``, ``sensor`` and ``episodes``; the observation options, residual
+      control, the privileged state and distance shaping became wrappers (:mod:`sb3_plume.envs.wrappers`); the
+      teacher labels were removed.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}

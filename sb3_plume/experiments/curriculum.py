@@ -45,7 +45,8 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
-from sb3_plume.envs.task import observation_env_kwargs
+from sb3_plume.envs.config import merge_env_kwargs
+from sb3_plume.envs.wrappers.stack import policy_stack, recorded_stack
 from sb3_plume.experiments.callbacks import (
     CurriculumStageCallback,
     EpisodeCheckpointCallback,
@@ -114,10 +115,13 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
 
     options = CurriculumOptions.from_config(hyperparams.get("curriculum"))
     kwargs, env_kwargs, n_envs = split_hyperparams(hyperparams)
+    env_wrapper = hyperparams.get("env_wrapper")
     if stage > 1 and options.replay_earlier_zetas > 0:
-        env_kwargs.update(replay_zetas=list(STAGE_ZETAS[:stage - 1]),
-                          replay_zeta_probability=float(options.replay_earlier_zetas))
-    env_kwargs.update(settings.env_overrides)
+        env_kwargs = merge_env_kwargs(env_kwargs, {"episodes": {
+            "replay_zetas": list(STAGE_ZETAS[:stage - 1]),
+            "replay_zeta_probability": float(options.replay_earlier_zetas)}})
+    env_kwargs = merge_env_kwargs(env_kwargs, settings.env_overrides)
+    recorded = policy_stack(env_wrapper, env_kwargs)
     folder.mkdir(parents=True, exist_ok=True)
     seed = stage_seed(settings, stage)
     # The first stage of an --init-from call starts from those weights instead of the previous stage's model.
@@ -125,18 +129,18 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
     state: dict[str, Any] = {}
     if settings.resume and checkpoint is not None:
         state = load_checkpoint_state(checkpoint)
-        env = make_training_env(zeta, seed, env_kwargs, n_envs, state["first_episodes"])
+        env = make_training_env(zeta, seed, env_kwargs, n_envs, state["first_episodes"], env_wrapper)
         model = load_checkpoint_model(settings.algo, checkpoint, env, settings.device)
         state.setdefault("resumed_at", []).append(state["stage_episodes"])
         print(f"stage {stage}: resuming from {checkpoint} ({state['stage_episodes']} episodes done)", file=sys.stderr)
     else:
-        env = make_training_env(zeta, seed, env_kwargs, n_envs)
+        env = make_training_env(zeta, seed, env_kwargs, n_envs, env_wrapper=env_wrapper)
         model = build_model(settings.algo, kwargs, env, seed, settings.device, settings.verbose)
         state["initialized_from"] = None
         state["episodes_before"] = 0
         if from_init:
             state["initialized_from"] = init_from_weights(model, settings.init_from, settings.algo, settings.device,
-                                                          observation_env_kwargs(env_kwargs),
+                                                          recorded,
                                                           networks=options.init_from_networks)
             if getattr(model, "anchor_weight", 0.0) > 0 and getattr(model, "anchor_to", "policy") == "policy":
                 model.set_anchor_policy()  # the loaded actor is what anchor_weight keeps the actor near
@@ -160,8 +164,8 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
                 model.load_replay_buffer(str(kept))
                 state["replay_buffer_from"] = str(kept)
         state["initial_parameters"] = parameters_digest(model)
-    # Saved with the model, so evaluation and exports rebuild the observation it was trained on.
-    model.observation_env_kwargs = observation_env_kwargs(env_kwargs)
+    # Saved with the model, so evaluation and exports rebuild the wrappers and env keywords it was trained with.
+    model.env_stack = recorded
 
     verbose_formats = ["stdout"] if settings.verbose else []
     model.set_logger(configure(str(settings.output_dir() / "tensorboard" / f"stage{stage}"),
@@ -293,14 +297,16 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
             data, weights, _ = load_from_zip_file(path, device=device)
             observed = data.get("observation_space")
         if observed is not None and observed.shape != model.observation_space.shape:
-            # Name the cause: a 7-value observation is the env's observe_position (e.g. rtd3_dagger_plume).
+            # Name the cause: a 7-value observation is the wrapper ObservePosition's (e.g. rtd3_dagger_plume).
             raise ValueError(f"its observations have shape {observed.shape}, this config's env "
-                             f"{model.observation_space.shape} (observe_position adds the robot's x, y)")
-        recorded = getattr(source_policy, "observation_env_kwargs", None) if is_export \
-            else data.get("observation_env_kwargs")
-        if observation is not None and recorded is not None and dict(recorded) != dict(observation):
-            raise ValueError(f"it was trained on the observation {dict(recorded)}, this config's env gives "
-                             f"{dict(observation)} (set those env keywords in the config or with --env-kwarg)")
+                             f"{model.observation_space.shape} (ObservePosition adds the robot's x, y)")
+        record = getattr(source_policy, "env_stack", None) if is_export else data.get("env_stack")
+        if record is None and not is_export and data.get("observation_env_kwargs") is not None:
+            record = {"observation_env_kwargs": data["observation_env_kwargs"]}
+        recorded = None if record is None else recorded_stack(record)
+        if observation is not None and recorded is not None and recorded != observation:
+            raise ValueError(f"it was trained with {recorded}, this config gives {observation} (set that env_wrapper "
+                             "and those env keywords in the config)")
         if networks == "actor":
             load_actor_weights(model, weights["policy"] if "policy" in weights else weights)
         elif is_export:

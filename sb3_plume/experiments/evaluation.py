@@ -174,18 +174,29 @@ def trial_seeds(seed: int, episodes: int, first: int = 0) -> list[int]:
 
 
 def make_env(config: EvaluationConfig, policy: Policy):
-    """The env one worker reuses for all its trials (the raw env: no wrappers are needed here).
+    """The env one worker reuses for all its trials: the plume env in the policy's wrapper stack.
 
-    The policy decides the pre-search and the observation it reads (``Policy.env_kwargs``, e.g. a model
-    trained with ``observe_position``); everything else comes from the protocol.
+    The policy decides the pre-search, the wrappers it reads through (``Policy.env_wrapper``, e.g. the position of
+    ``ObservePosition``) and the env keywords it needs (``Policy.env_kwargs``); everything else comes from the
+    protocol.
     """
     from sb3_plume.envs import PlumeTrackingEnv
+    from sb3_plume.envs.config import merge_env_kwargs
+    from sb3_plume.envs.wrappers import apply_wrappers
 
-    kwargs = {**config.env_kwargs, **getattr(policy, "env_kwargs", {})}
+    kwargs = merge_env_kwargs(config.env_kwargs, getattr(policy, "env_kwargs", {}))
     if config.downwind_start:
-        kwargs.update(downwind_start_probability=1.0, random_source=config.source is None)
-    return PlumeTrackingEnv(zeta=config.zeta, mean_wind=config.mean_wind, max_episode_seconds=config.max_seconds,
-                            zigzag_presearch=policy.zigzag_presearch, **kwargs)
+        kwargs = merge_env_kwargs(kwargs, {"episodes": {"downwind_start_probability": 1.0,
+                                                        "random_source": config.source is None}})
+    env = PlumeTrackingEnv(zeta=config.zeta, mean_wind=config.mean_wind, max_episode_seconds=config.max_seconds,
+                           zigzag_presearch=policy.zigzag_presearch, **kwargs)
+    env = apply_wrappers(env, getattr(policy, "env_wrapper", []))
+    expected = getattr(policy, "observation_shape", None)
+    if expected is not None and tuple(env.observation_space.shape) != expected:
+        raise ValueError(f"the model reads observations of shape {expected}, but its recorded wrapper stack "
+                         f"{getattr(policy, 'env_wrapper', [])} gives {tuple(env.observation_space.shape)}: record its "
+                         "env_wrapper (e.g. sb3_plume.envs.wrappers.ObservePosition) in its manifest")
+    return env
 
 
 def trial_positions(config: EvaluationConfig, seed: int

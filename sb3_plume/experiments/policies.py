@@ -17,7 +17,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from sb3_plume import pretrained
-from sb3_plume.envs.task import OBSERVATION_SIZE_WITH_POSITION
+from sb3_plume.envs.wrappers.stack import recorded_stack
 from sb3_plume.navigators import NAVIGATOR_CLASSES, build_navigator
 from sb3_plume.navigators.base import sensed
 
@@ -35,7 +35,8 @@ class Policy(Protocol):
     #: Whether the env should zigzag until the first detection inside ``reset`` (the paper's protocol
     #: for learned policies); navigators run their own find-plume behaviour and see every step.
     zigzag_presearch: bool
-    #: Optional attribute ``env_kwargs``: env keywords the policy needs (its observation), added to the protocol's.
+    #: Optional attributes ``env_wrapper`` (the wrapper stack the policy needs, rl-zoo3 ``env_wrapper`` form) and
+    #: ``env_kwargs`` (env keywords it needs, added to the protocol's).
 
     def reset(self, obs: np.ndarray, info: dict[str, Any]) -> None:
         """Start an episode."""
@@ -72,17 +73,19 @@ class ModelPolicy:
     def __init__(self, model) -> None:
         self.model = model
         self.recurrent = "state" in inspect.signature(model.predict).parameters
-        # The observation a model was trained on, recorded with it (observation_env_kwargs: the sb3_plume
-        # training scripts and weights-only exports keep it); models saved without it are told by their size:
-        # a 7-component observation holds the robot's position.
-        recorded = getattr(model, "observation_env_kwargs", None)
-        shape = getattr(getattr(model, "observation_space", None), "shape", None)
-        if recorded is not None:
-            self.env_kwargs = dict(recorded)
-        else:
-            self.env_kwargs = {"observe_position": True} if shape == (OBSERVATION_SIZE_WITH_POSITION,) else {}
+        # The wrappers and env keywords a model was trained with, recorded with it (env_stack: the sb3_plume
+        # training commands and weights-only exports keep it; models of earlier versions their
+        # observation_env_kwargs); a model without a record reads the bare env.
+        record = getattr(model, "env_stack", None)
+        if record is None and getattr(model, "observation_env_kwargs", None) is not None:
+            record = {"observation_env_kwargs": model.observation_env_kwargs}
+        stack = recorded_stack(record or {})
+        self.env_wrapper = stack["env_wrapper"]
+        self.env_kwargs = dict(stack["env_kwargs"])
         # A model trained without the env's pre-search (zigzag_presearch False) searches for the plume itself.
         self.zigzag_presearch = bool(self.env_kwargs.pop("zigzag_presearch", True))
+        space = getattr(model, "observation_space", None)
+        self.observation_shape = None if space is None else tuple(space.shape)
         self._state = None
         self._episode_start = np.ones(1, dtype=bool)
 

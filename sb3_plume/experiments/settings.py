@@ -36,7 +36,8 @@ PAPER_EPISODES_PER_STAGE = 10_000
 CONFIG_DIR = Path(__file__).resolve().parents[1] / "zoo_configs"
 
 #: rl-zoo3 keys that are not constructor arguments of the algorithm and that this command understands.
-ZOO_KEYS = frozenset({"n_timesteps", "policy", "policy_kwargs", "env_kwargs", "n_envs", "noise_type", "noise_std"})
+ZOO_KEYS = frozenset({"n_timesteps", "policy", "policy_kwargs", "env_kwargs", "env_wrapper", "n_envs", "noise_type",
+                      "noise_std"})
 #: Keys only ``sb3_plume train`` understands (rl-zoo3 would pass them to the constructor): the expert
 #: episodes of :mod:`sb3_plume.imitation.demonstrations`, for algorithms with ``add_demonstrations``, and the
 #: curriculum's own settings (:class:`CurriculumOptions`), for every algorithm.
@@ -196,13 +197,13 @@ class TrainSettings:
             if getattr(self, name) < 0:
                 raise ValueError(f"{name}={getattr(self, name)!r} must be >= 0")
         if self.env_overrides:
-            from sb3_plume.envs import PlumeTrackingEnv, TaskConfig
+            from sb3_plume.envs import PlumeTrackingEnv
+            from sb3_plume.envs.plume_tracking import unknown_keywords_message
 
-            known = set(inspect.signature(PlumeTrackingEnv.__init__).parameters) | set(TaskConfig.__dataclass_fields__)
-            known -= {"self", "task_kwargs", "render_mode"}
-            unknown = sorted(set(self.env_overrides) - known)
+            known = set(inspect.signature(PlumeTrackingEnv.__init__).parameters) - {"self", "unknown", "render_mode"}
+            unknown = {key: None for key in set(self.env_overrides) - known}
             if unknown:
-                raise ValueError(f"unknown env keyword(s) {unknown}; accepted: {', '.join(sorted(known))}")
+                raise ValueError(f"{unknown_keywords_message(unknown)}; accepted: {', '.join(sorted(known))}")
         if self.init_from is not None:
             from sb3_plume import pretrained
 
@@ -260,6 +261,13 @@ def load_hyperparams(path: Path | str, algo: str, env_id: str = PLUME_TRACKING_I
         if isinstance(value, str) and EXPONENT_NUMBER.fullmatch(value.strip()):
             raise ValueError(f"{path}: {key}: {value!r} is read by YAML as a string, not a number; "
                              f"write {float(value)!r} or !!float {value}")
+    if "env_wrapper" in hyperparams:
+        from sb3_plume.envs.wrappers.stack import parse_wrapper_stack
+
+        try:
+            parse_wrapper_stack(hyperparams["env_wrapper"])
+        except ValueError as exc:
+            raise ValueError(f"{path}: {exc}") from exc
     if ("noise_type" in hyperparams) != ("noise_std" in hyperparams):
         raise ValueError(f"{path}: 'noise_type' and 'noise_std' go together")
     try:

@@ -29,6 +29,8 @@ from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from sb3_plume.envs import PLUME_TRACKING_ID
+from sb3_plume.envs.wrappers.privileged import PRIVILEGED_STATE_DIM
+from sb3_plume.envs.wrappers.stack import parse_wrapper_stack, wrapper_names
 from sb3_plume.experiments.settings import TRAIN_ONLY_KEYS, ZOO_KEYS, algorithm_class
 from sb3_plume.seeding import episode_seed
 
@@ -57,21 +59,25 @@ class EpisodeSeeding(gym.Wrapper):
 
 
 def make_training_env(zeta: float, seed: int, env_kwargs: dict[str, Any] | None = None, n_envs: int = 1,
-                      first_episodes: list[int] | None = None) -> VecEnv:
-    """``n_envs`` seeded, monitored PlumeTracking envs at turbulence ``zeta``.
+                      first_episodes: list[int] | None = None, env_wrapper: Any = None) -> VecEnv:
+    """``n_envs`` seeded, monitored PlumeTracking envs at turbulence ``zeta``, in the wrapper stack ``env_wrapper``.
 
-    One env runs in a ``DummyVecEnv`` (exactly resumable, see the module docstring); several run as one
-    batched :class:`~sb3_plume.envs.PlumeTrackingVecEnv` (one compiled simulator loop, one batched policy
-    forward pass per step) under a ``VecMonitor``. Either way episode ``k`` of env ``i`` is reset with
-    :func:`episode_seed` ``(seed, i, k)``. ``first_episodes[i]`` is the number of episodes env ``i`` has
-    already run (when resuming).
+    One env runs in a ``DummyVecEnv`` (exactly resumable, see the module docstring) with the gymnasium wrappers of
+    ``env_wrapper``; several run as one batched :class:`~sb3_plume.envs.PlumeTrackingVecEnv` (one compiled
+    simulator loop, one batched policy forward pass per step) with their vector twins, under a ``VecMonitor``.
+    Either way episode ``k`` of env ``i`` is reset with :func:`episode_seed` ``(seed, i, k)``.
+    ``first_episodes[i]`` is the number of episodes env ``i`` has already run (when resuming).
 
     Episodes that the zigzag pre-search already ended inside ``reset`` are skipped (``skip_ended_presearch``,
     unless the env keywords turn it off): the evaluation scores such trials at reset, and an agent step taken
     in them would be stored and scored +-100 for nothing the agent did. An episode whose plume diverges (the wind
     scheme's rare failure near zeta 7) ends as truncated instead of stopping the run (``end_diverged_episodes``).
     """
-    kwargs = {"skip_ended_presearch": True, "end_diverged_episodes": True, **(env_kwargs or {})}
+    from sb3_plume.envs.config import merge_env_kwargs
+    from sb3_plume.envs.wrappers import apply_wrappers
+
+    kwargs = merge_env_kwargs({"episodes": {"skip_ended_presearch": True, "end_diverged_episodes": True}},
+                              env_kwargs or {})
     kwargs["zeta"] = float(zeta)
     starts = first_episodes or [0] * n_envs
     if n_envs > 1:
@@ -79,11 +85,13 @@ def make_training_env(zeta: float, seed: int, env_kwargs: dict[str, Any] | None 
 
         from sb3_plume.envs import PlumeTrackingVecEnv
 
-        return VecMonitor(PlumeTrackingVecEnv(n_envs, episode_seed=lambda i, k: episode_seed(seed, i, k),
-                                              first_episodes=starts, **kwargs))
+        batched = PlumeTrackingVecEnv(n_envs, episode_seed=lambda i, k: episode_seed(seed, i, k),
+                                      first_episodes=starts, **kwargs)
+        return VecMonitor(apply_wrappers(batched, env_wrapper))
 
     def factory(i: int):
-        return lambda: Monitor(EpisodeSeeding(gym.make(PLUME_TRACKING_ID, **kwargs), seed, i, starts[i]))
+        return lambda: Monitor(EpisodeSeeding(apply_wrappers(gym.make(PLUME_TRACKING_ID, **kwargs), env_wrapper),
+                                              seed, i, starts[i]))
 
     return DummyVecEnv([factory(i) for i in range(n_envs)])
 
@@ -133,11 +141,27 @@ def split_hyperparams(hyperparams: dict[str, Any], n_actions: int = 1) -> tuple[
             kwargs["action_noise"] = OrnsteinUhlenbeckActionNoise(np.zeros(n_actions), sigma)
         else:
             raise ValueError(f"unknown noise_type {noise_type!r}; accepted: normal, ornstein-uhlenbeck")
-    check_residual_mirror(kwargs, env_kwargs)
+    wrappers = wrapper_names(parse_wrapper_stack(hp.get("env_wrapper")))
+    check_privileged_state(kwargs.get("policy_kwargs") or {}, wrappers)
+    check_residual_mirror(kwargs, wrappers)
     return kwargs, env_kwargs, n_envs
 
 
-def check_residual_mirror(kwargs: dict[str, Any], env_kwargs: dict[str, Any]) -> None:
+def check_privileged_state(policy_kwargs: dict[str, Any], wrappers: list[str]) -> None:
+    """An asymmetric critic (``privileged_state_dim`` > 0) reads ``info["privileged_state"]``, which only the wrapper
+    ``PrivilegedState`` computes: the config lists it exactly when the policy reads it, with the size it gives."""
+    dim = int(policy_kwargs.get("privileged_state_dim", 0) or 0)
+    listed = "PrivilegedState" in wrappers
+    if dim and not listed:
+        raise ValueError(f"policy_kwargs privileged_state_dim={dim} needs the wrapper sb3_plume.envs.wrappers."
+                         "PrivilegedState in env_wrapper (it computes info['privileged_state'])")
+    if listed and dim != PRIVILEGED_STATE_DIM:
+        raise ValueError(f"env_wrapper lists sb3_plume.envs.wrappers.PrivilegedState ({PRIVILEGED_STATE_DIM} "
+                         f"values), but policy_kwargs privileged_state_dim={dim}: set it to {PRIVILEGED_STATE_DIM} "
+                         "or drop the wrapper")
+
+
+def check_residual_mirror(kwargs: dict[str, Any], wrappers: list[str]) -> None:
     """Mirror augmentation of a residual agent must reflect the navigator's action that ends its observation.
 
     The buffer checks the number of signs only; the last observation component is then the navigator's action, which
@@ -145,11 +169,11 @@ def check_residual_mirror(kwargs: dict[str, Any], env_kwargs: dict[str, Any]) ->
     """
     buffer_kwargs = kwargs.get("replay_buffer_kwargs") or {}
     observation, action = buffer_kwargs.get("mirror_observation"), buffer_kwargs.get("mirror_action")
-    if not env_kwargs.get("residual_to") or observation is None or action is None:
+    if "ResidualControl" not in wrappers or observation is None or action is None:
         return
     if list(observation[-len(action):]) != list(action):
-        raise ValueError(f"mirror_observation={list(observation)!r} with residual_to: its last {len(action)} sign(s) "
-                         f"are the navigator's action's and must equal mirror_action={list(action)!r}")
+        raise ValueError(f"mirror_observation={list(observation)!r} with ResidualControl: its last {len(action)} "
+                         f"sign(s) are the navigator's action's and must equal mirror_action={list(action)!r}")
 
 
 def build_model(algo: str, kwargs: dict[str, Any], env: VecEnv, seed: int, device: str = "cpu",

@@ -21,6 +21,7 @@ from stable_baselines3.common.torch_layers import FlattenExtractor
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
+from sb3_plume.envs.wrappers.stack import recorded_stack
 from sb3_plume.recurrent_td3.recurrent_policy import RecurrentTD3Policy
 
 FORMAT = "sb3_plume.exported_policy"
@@ -69,7 +70,8 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
     Write a policy's weights and a JSON manifest into the folder ``path``.
 
     :param model: A trained ``RecurrentTD3`` / ``RDPG`` / SB3 ``TD3`` (``MlpPolicy``), or its policy; its
-        ``observation_env_kwargs`` attribute (the env keywords of its observation), if set, goes into the manifest
+        ``env_stack`` attribute (``{"env_wrapper": [...], "env_kwargs": {...}}``: the wrappers and env keywords it was
+        trained with, :mod:`sb3_plume.envs.wrappers.stack`), if set, goes into the manifest
     :param path: Folder to create (or overwrite the two files in)
     :param env_id: Gymnasium id of the env the policy was trained on, recorded in the manifest
     :return: The folder
@@ -87,9 +89,9 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
     activation = params["activation_fn"]
     if ACTIVATIONS.get(activation.__name__) is not activation:
         raise ValueError(f"Activation {activation} cannot be exported; use one of {sorted(ACTIVATIONS)}")
-    # The env settings behind the observation (sb3_plume.envs.task.OBSERVATION_KEYWORDS), where the model
-    # recorded them: an agent trained with, e.g., a log-scaled delta must see the same at test time.
-    recorded = getattr(model, "observation_env_kwargs", None)
+    # The wrapper stack and env keywords the policy was trained with, where the model recorded them: an agent
+    # trained with, e.g., a log-scaled delta must see the same at test time.
+    recorded = getattr(model, "env_stack", None)
     manifest = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
@@ -98,7 +100,7 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
         "observation_space": _box_to_json(policy.observation_space),
         "action_space": _box_to_json(policy.action_space),
         "env_id": env_id,
-        **({"observation_env_kwargs": dict(recorded)} if recorded is not None else {}),
+        **(recorded_stack(recorded) if recorded is not None else {}),
         "versions": {
             "sb3_plume": sb3_plume.__version__,
             "stable_baselines3": stable_baselines3.__version__,
@@ -119,8 +121,9 @@ def load_exported_policy(path: str | Path, device: th.device | str = "cpu") -> R
     :param path: The folder written by ``export_policy``
     :param device: Device to put the policy on
     :return: The policy, in evaluation mode; use ``policy.predict(obs, state, episode_start)`` (a
-        ``TD3Policy`` ignores ``state``: it has none). Where the manifest records the env keywords of the
-        observation the policy was trained on, they are its ``observation_env_kwargs`` attribute
+        ``TD3Policy`` ignores ``state``: it has none). Where the manifest records the wrapper stack and env keywords
+        the policy was trained with (``env_wrapper``, ``env_kwargs``, or the ``observation_env_kwargs`` of earlier
+        versions), they are its ``env_stack`` attribute, ``{"env_wrapper": [...], "env_kwargs": {...}}``
     """
     folder = Path(path)
     manifest = json.loads((folder / MANIFEST_FILE).read_text())
@@ -140,6 +143,6 @@ def load_exported_policy(path: str | Path, device: th.device | str = "cpu") -> R
     state_dict = th.load(folder / WEIGHTS_FILE, map_location=device, weights_only=True)
     policy.load_state_dict(state_dict)
     policy.set_training_mode(False)
-    if "observation_env_kwargs" in manifest:
-        policy.observation_env_kwargs = dict(manifest["observation_env_kwargs"])
+    if any(key in manifest for key in ("env_wrapper", "env_kwargs", "observation_env_kwargs")):
+        policy.env_stack = recorded_stack(manifest)
     return policy.to(device)

@@ -137,3 +137,27 @@ def recorded_stack(record: dict[str, Any]) -> dict[str, Any]:
     if unknown:
         raise ValueError(f"env_kwargs of a policy: unknown keyword(s) {unknown}; accepted: {list(POLICY_ENV_KEYWORDS)}")
     return {"env_wrapper": parse_wrapper_stack(record.get("env_wrapper")), "env_kwargs": env_kwargs}
+
+
+#: Wrappers that change what the policy observes or what its action means: they travel with a trained agent. The
+#: others (privileged state, shaping) only change what a learner is given in training.
+POLICY_WRAPPERS = ("ObservePosition", "LogDelta", "ObserveWindSpread", "ResidualControl")
+#: Sensor fields that change what an observation means.
+POLICY_SENSOR_FIELDS = ("delta_max", "wind_obs_max")
+
+
+def policy_stack(env_wrapper: Any, env_kwargs: dict[str, Any]) -> dict[str, Any]:
+    """What a policy trained on ``env_wrapper`` around an env of ``env_kwargs`` needs at test time, as
+    ``{"env_wrapper": [...], "env_kwargs": {...}}``: its observation and control wrappers, the pre-search setting
+    and the sensor fields that scale the observation."""
+    wrappers = [entry for entry in parse_wrapper_stack(env_wrapper)
+                if _short_name(next(iter(entry))) in POLICY_WRAPPERS]
+    kept: dict[str, Any] = {}
+    if "zigzag_presearch" in env_kwargs:
+        kept["zigzag_presearch"] = bool(env_kwargs["zigzag_presearch"])
+    sensor = env_kwargs.get("sensor") or {}
+    sensor = {k: getattr(sensor, k) for k in POLICY_SENSOR_FIELDS} if not isinstance(sensor, dict) else \
+        {k: sensor[k] for k in POLICY_SENSOR_FIELDS if k in sensor}
+    if sensor:
+        kept["sensor"] = sensor
+    return {"env_wrapper": wrappers, "env_kwargs": kept}

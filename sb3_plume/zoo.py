@@ -10,7 +10,8 @@ filled in when absent: ``--env sb3_plume/PlumeTracking-v0``, ``--gym-packages sb
 
 rl-zoo3 trains one run at the ``zeta`` of the config's ``env_kwargs``; the curriculum is ``sb3_plume train``.
 A config with ``n_envs > 1`` for the plume env gets the batched :class:`~sb3_plume.envs.PlumeTrackingVecEnv`
-(under a ``VecMonitor``) instead of rl-zoo3's ``DummyVecEnv`` of single envs, as ``sb3_plume train`` does.
+(under a ``VecMonitor``) instead of rl-zoo3's ``DummyVecEnv`` of single envs, as ``sb3_plume train`` does, with the
+vector twins of the config's ``env_wrapper`` (rl-zoo3 applies the gymnasium wrappers to single envs itself).
 rl-zoo3 reads its run folders with an unsafe YAML loader: never load run folders from strangers.
 """
 
@@ -78,6 +79,8 @@ def _drop_train_only_keys() -> None:
 
     def read_hyperparameters(self):
         hyperparams, saved = original(self)
+        # rl-zoo3 turns env_wrapper into a wrapper of single envs; the batched env gets the vector twins from this.
+        self._sb3_plume_env_wrapper = hyperparams.get("env_wrapper")
         return {k: v for k, v in hyperparams.items() if k not in TRAIN_ONLY_KEYS}, saved
 
     read_hyperparameters._sb3_plume = True  # type: ignore[attr-defined]
@@ -101,10 +104,13 @@ def _batch_plume_envs() -> None:
         from stable_baselines3.common.vec_env import VecMonitor
 
         from sb3_plume.envs import PlumeTrackingVecEnv
+        from sb3_plume.envs.wrappers import apply_wrappers
 
         def batched(env_id, n_envs: int = 1, seed: int | None = None, env_kwargs=None, monitor_dir=None, **_):
             env = PlumeTrackingVecEnv(n_envs, **(env_kwargs or {}))
             env.seed(seed)
+            # rl-zoo3's wrapper_class wraps single envs: the batched env gets the vector twins of env_wrapper.
+            env = apply_wrappers(env, getattr(self, "_sb3_plume_env_wrapper", None))
             return VecMonitor(env, None if monitor_dir is None else os.path.join(monitor_dir, "batched"))
 
         make_vec_env = exp_manager.make_vec_env

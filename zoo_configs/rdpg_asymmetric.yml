@@ -1,6 +1,6 @@
 # RDPG's best pure-RL recipe: zoo_configs/rdpg_recipe.yml (RDPG with the Recurrent TD3 recipe's settings) with
 # the two changes of zoo_configs/rtd3_asymmetric.yml, so the two recurrent methods compare at equal settings:
-# - an asymmetric critic: the critic also reads the env's privileged state (info["privileged_state"], 7 values)
+# - an asymmetric critic: the critic also reads the privileged state (info["privileged_state"], 7 values, PrivilegedState)
 #   beside its history LSTM; the actor reads the observation alone;
 # - a curriculum that keeps what it learnt: the replay buffer is kept across stages, later stages warm up with
 #   the loaded policy, and a fifth of their episodes draw zeta from the earlier stages.
@@ -18,6 +18,8 @@ sb3_plume/PlumeTracking-v0:
     # NOT the paper (+1): with +1 per detection, staying in the plume (~1 / (1 - gamma)) outweighs the +100
     # of a source more than ~22 steps away at gamma 0.9; with 0.1 and gamma 0.95 homing wins up to ~76 steps.
     detection_reward: 0.1
+  env_wrapper:
+    - sb3_plume.envs.wrappers.PrivilegedState  # info["privileged_state"] for the critic (privileged_state_dim=7)
   n_envs: 8                    # 8 robots stepped as one batch (PlumeTrackingVecEnv)
   train_freq: [16, "step"]     # learn every 16 batched steps (128 transitions, ~1 episode)
   gradient_steps: 1            # placeholder: gradient_steps_per_episode decides

@@ -5,7 +5,7 @@
 #   paper's robot has a positioning sensor that eq. 2 leaves out): the shipped agent's failures had been overshoots
 #   past the source that end at the upwind wall, which a robot that does not know where it is cannot see coming;
 # - a random source per training episode (5 m inside the walls), so that the position cannot stand in for the odour.
-# The critics read the env's privileged state beside their history LSTM; the actor reads the observation alone, so
+# The critics read the privileged state (the wrapper PrivilegedState) beside their history LSTM; the actor reads the observation alone, so
 # predict and exports never need it. The shipped pretrained:rtd3_plume was trained with it; `./scripts/quickstart.sh`
 # runs it. The same settings as zoo_configs/experiments/rtd3_asymmetric_position.yml, the file its recorded runs name.
 sb3_plume/PlumeTracking-v0:
@@ -19,8 +19,11 @@ sb3_plume/PlumeTracking-v0:
     # NOT the paper (+1): with +1 per detection, staying in the plume (~1 / (1 - gamma)) outweighs the +100
     # of a source more than ~22 steps away at gamma 0.9; with 0.1 and gamma 0.95 homing wins up to ~76 steps.
     detection_reward: 0.1
-    observe_position: true     # o = (vx, vy, ux, uy, delta, x, y) ...
-    random_source: true        # ... and a random source per episode (5 m inside the walls)
+    episodes:
+      random_source: true      # a random source per episode (5 m inside the walls)
+  env_wrapper:
+    - sb3_plume.envs.wrappers.ObservePosition  # o = (vx, vy, ux, uy, delta, x, y)
+    - sb3_plume.envs.wrappers.PrivilegedState  # info["privileged_state"] for the critics (privileged_state_dim=7)
   n_envs: 8                    # 8 robots stepped as one batch (PlumeTrackingVecEnv)
   train_freq: [16, "step"]     # learn every 16 batched steps (128 transitions, ~1 episode)
   gradient_steps: 1            # placeholder: gradient_steps_per_episode decides

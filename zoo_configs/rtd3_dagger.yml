@@ -21,10 +21,12 @@ sb3_plume/PlumeTracking-v0:
     # NOT the paper (+1): with +1 per detection, staying in the plume (~1 / (1 - gamma)) outweighs the +100
     # of a source more than ~22 steps away at gamma 0.9; with 0.1 and gamma 0.95 homing wins up to ~76 steps.
     detection_reward: 0.1
-    observe_position: true     # o = (vx, vy, ux, uy, delta, x, y), position scaled to [-1, 1] ...
-    random_source: true        # ... and a random source per episode (5 m inside the walls)
-    delta_encoding: log        # delta = log(1 + delta / 1 s) / log(1 + delta_max / 1 s) ...
-    delta_max: 400             # ... up to 400 s
+    episodes:
+      random_source: true      # a random source per episode (5 m inside the walls)
+  env_wrapper:
+    - sb3_plume.envs.wrappers.ObservePosition  # o = (vx, vy, ux, uy, delta, x, y), position scaled to [-1, 1]
+    - sb3_plume.envs.wrappers.LogDelta:        # delta = log(1 + delta / 1 s) / log(1 + delta_max / 1 s)
+        delta_max: 400                         # ... up to 400 s
   n_envs: 8                    # 8 robots stepped as one batch (PlumeTrackingVecEnv)
   train_freq: [16, "step"]     # learn every 16 batched steps (128 transitions, ~1 episode)
   gradient_steps: 1            # placeholder: gradient_steps_per_episode decides

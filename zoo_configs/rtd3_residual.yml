@@ -1,6 +1,6 @@
 # The recipe of the shipped rtd3 agent (pretrained:rtd3_residual_plume): RL on top of a hand-coded navigator.
-# The env runs the surge-cast navigator the DAgger agent copies (residual_to) and adds the agent's action to the
-# navigator's as a correction; RecurrentTD3 learns the correction with critics that also read the privileged state
+# The wrapper ResidualControl runs the surge-cast navigator the DAgger agent copies and adds the agent's action to
+# the navigator's as a correction; RecurrentTD3 learns the correction with critics that also read the privileged state
 # (source, position, time left, zeta, walls) and targets that mix one-step TD with the episode's return. The
 # correction is off within 6 m of a wall and in the first 60 s unless odour is detected sooner (the navigator's
 # first upwind leg is kept); a potential-based distance shaping pays progress toward the source at once without changing
@@ -22,21 +22,27 @@ sb3_plume/PlumeTracking-v0:
     # NOT the paper (+1): with +1 per detection, staying in the plume (~1 / (1 - gamma)) outweighs the +100
     # of a source more than ~22 steps away at gamma 0.9; with 0.1 and gamma 0.95 homing wins up to ~76 steps.
     detection_reward: 0.1
-    observe_position: true     # o = (vx, vy, ux, uy, delta, x, y, spread, navigator's action), position scaled to [-1, 1] ...
-    random_source: true        # ... and a random source per episode (5 m inside the walls)
-    delta_encoding: log        # delta = log(1 + delta / 1 s) / log(1 + delta_max / 1 s) ...
-    delta_max: 400             # ... up to 400 s
-    observe_wind_spread: true  # spread = circular std (rad) of the wind direction over ~40 s
-    zeta_range: [2, 6]         # zeta uniform in [2, 6] per episode (the stage's zeta is not used)
-    wind_angle_range: [-20, 20]  # the mean wind turned uniformly by up to 20 deg per episode
     zigzag_presearch: false    # no pre-search by the env; the agent (its base navigator) searches itself
-    residual_to:               # the base navigator: the DAgger student's teacher (sb3_plume dagger's)
-      method: surge-cast
-      kwargs: {wall_margin: 6, lost_time: 3, overshoot_cast: 0.35, first_cast_upwind: 0.5, max_casts: 8}
-    residual_wall_margin: 6    # within 6 m of a wall the navigator acts alone
-    residual_delay: 60         # the navigator alone until the first detection or 60 s
-    distance_shaping: 0.2      # + 0.99 * Phi(s') - Phi(s), Phi = -0.2 * distance to the source (m)
-    shaping_gamma: 0.99        # the agent's gamma, so that the best policy is unchanged
+    episodes:
+      random_source: true      # a random source per episode (5 m inside the walls)
+      zeta_range: [2, 6]       # zeta uniform in [2, 6] per episode (the stage's zeta is not used)
+      wind_angle_range: [-20, 20]  # the mean wind turned uniformly by up to 20 deg per episode
+  # o = (vx, vy, ux, uy, delta, x, y, spread, navigator's action), innermost wrapper first
+  env_wrapper:
+    - sb3_plume.envs.wrappers.ObservePosition     # (x, y) scaled to [-1, 1]
+    - sb3_plume.envs.wrappers.ObserveWindSpread   # circular std (rad) of the wind direction over ~40 s
+    - sb3_plume.envs.wrappers.LogDelta:           # delta = log(1 + delta / 1 s) / log(1 + 400 s / 1 s)
+        delta_max: 400
+    - sb3_plume.envs.wrappers.ResidualControl:    # the base navigator: the DAgger student's teacher
+        navigator:
+          method: surge-cast
+          kwargs: {wall_margin: 6, lost_time: 3, overshoot_cast: 0.35, first_cast_upwind: 0.5, max_casts: 8}
+        wall_margin: 6         # within 6 m of a wall the navigator acts alone
+        delay: 60              # the navigator alone until the first detection or 60 s
+    - sb3_plume.envs.wrappers.PrivilegedState     # info["privileged_state"] for the critics (privileged_state_dim=7)
+    - sb3_plume.envs.wrappers.DistanceShaping:    # + 0.99 * Phi(s') - Phi(s), Phi = -0.2 * distance to the source (m)
+        k: 0.2
+        gamma: 0.99            # the agent's gamma, so that the best policy is unchanged
   n_envs: 8                    # 8 robots stepped as one batch (PlumeTrackingVecEnv)
   train_freq: [16, "step"]     # learn every 16 batched steps (128 transitions, ~1 episode)
   gradient_steps: 1            # placeholder: gradient_steps_per_episode decides

@@ -48,3 +48,34 @@ sb3_plume/PlumeTracking-v0:
   noise_type: normal
   noise_std: 0.111
   learning_starts: 145000      # rl-zoo3 only; `sb3_plume train` counts the warm-up in episodes
+# `sb3_plume dagger`'s defaults (read by the command; rl-zoo3 and `sb3_plume train` read only the section above).
+# shipped: the recipe of pretrained:rtd3_dagger_plume: surge-cast with walls, overshoot casts, a first cast leaning
+# 29 deg upwind and up to 8 casts as the teacher; this file's student and task; 8 rounds of 600 rollouts of 400 s
+# with a random source and zeta drawn from [2, 7]; 2000 fitting steps a round; the last 30 steps of rollouts that
+# left the area weighted 10 times. earlier_experiments: the defaults of scripts/dagger_navigator.py, which the
+# recorded commands of the imitation experiments rely on.
+dagger:
+  shipped:
+    method: surge-cast
+    expert_kwargs: {wall_margin: 6, lost_time: 3, overshoot_cast: 0.35, first_cast_upwind: 0.5, max_casts: 8}
+    config: zoo_configs/rtd3_dagger.yml
+    zeta_range: [2.0, 7.0]
+    random_source: true
+    max_episode_seconds: 400.0
+    iterations: 8
+    episodes: 600
+    steps: 2000
+    exit_weight: 10.0
+    exit_window: 30
+  earlier_experiments:
+    method: surge-cast
+    expert_kwargs: null        # the navigator's own defaults
+    config: zoo_configs/rtd3_recipe.yml
+    zeta_range: [2.0, 5.0]
+    random_source: false
+    max_episode_seconds: null  # the config's time limit
+    iterations: 6
+    episodes: 200
+    steps: 1000
+    exit_weight: 1.0
+    exit_window: 30

@@ -1,13 +1,13 @@
 """``sb3_plume dagger``: teach RecurrentTD3's recurrent actor a hand-coded navigator by DAgger (no RL, no critic).
 
 ``sb3_plume dagger --out runs/dagger_seed0`` trains the recipe of the shipped imitation agent
-``pretrained:rtd3_dagger_plume`` (``SHIPPED_RECIPE``): surge-cast with walls, overshoot casts, a first cast
-leaning upwind and up to 8 casts as the teacher; the student and task of ``zoo_configs/rtd3_dagger.yml`` (the
-position observation and a log-scaled delta); 8 rounds of 600 rollouts of 400 s with the source drawn at random
-and zeta drawn from [2, 7]; 2000 fitting steps per round; the last 30 steps of rollouts that left the area
-weighted 10 times. About 45 minutes on one core of a 2-core AMD EPYC (AVX2, fp32), 10-14 on an Intel Xeon with
-AMX (bf16). Every option can be changed, e.g. ``--method infotaxis`` for another teacher (with its own defaults;
-``--expert-kwargs JSON`` sets its arguments).
+``pretrained:rtd3_dagger_plume`` (the ``dagger: shipped`` recipe of ``zoo_configs/rtd3_dagger.yml``): surge-cast
+with walls, overshoot casts, a first cast leaning upwind and up to 8 casts as the teacher; the student and task of
+that file (the position observation and a log-scaled delta, its ``env_wrapper``); 8 rounds of 600 rollouts of
+400 s with the source drawn at random and zeta drawn from [2, 7]; 2000 fitting steps per round; the last 30 steps
+of rollouts that left the area weighted 10 times. About 45 minutes on one core of a 2-core AMD EPYC (AVX2, fp32),
+10-14 on an Intel Xeon with AMX (bf16). Every option can be changed, e.g. ``--method infotaxis`` for another
+teacher (with its own defaults; ``--expert-kwargs JSON`` sets its arguments).
 
 It builds the model of ``--config`` (or loads ``--init``), then runs :func:`sb3_plume.imitation.dagger.dagger` in
 the training env of that config (its env settings; turbulence drawn per episode from ``--zeta-range``;
@@ -34,37 +34,38 @@ from typing import Any
 
 from sb3_plume.experiments.settings import CONFIG_DIR
 
-#: The shipped agent's teacher: surge-cast's arguments in the recipe (``--expert-kwargs '{}'`` for its spec defaults).
-SHIPPED_TEACHER_KWARGS = ('{"wall_margin": 6, "lost_time": 3, "overshoot_cast": 0.35, "first_cast_upwind": 0.5, '
-                          '"max_casts": 8}')
+#: The file whose ``dagger:`` section holds the recipes: ``shipped`` (the defaults of ``sb3_plume dagger``) and
+#: ``earlier_experiments`` (those of ``scripts/dagger_navigator.py``).
+RECIPE_FILE = CONFIG_DIR / "rtd3_dagger.yml"
+RECIPE_KEYS = ("method", "expert_kwargs", "config", "zeta_range", "random_source", "max_episode_seconds",
+               "iterations", "episodes", "steps", "exit_weight", "exit_window")
+
+
+def load_recipe(name: str, path: Path = RECIPE_FILE) -> dict[str, Any]:
+    """The recipe ``name`` of the ``dagger:`` section of ``path``, as defaults of :func:`add_arguments`
+    (``ValueError`` naming a missing recipe or a missing or unknown key)."""
+    import yaml
+
+    recipes = (yaml.safe_load(path.read_text()) or {}).get("dagger") or {}
+    if name not in recipes:
+        raise ValueError(f"{path}: no dagger recipe {name!r} (found: {sorted(recipes)})")
+    recipe = dict(recipes[name])
+    if set(recipe) != set(RECIPE_KEYS):
+        raise ValueError(f"{path}: dagger.{name} must hold exactly {list(RECIPE_KEYS)}; missing "
+                         f"{sorted(set(RECIPE_KEYS) - set(recipe))}, unknown {sorted(set(recipe) - set(RECIPE_KEYS))}")
+    recipe["config"] = Path(recipe["config"])
+    recipe["zeta_range"] = tuple(float(z) for z in recipe["zeta_range"])
+    if recipe["expert_kwargs"] is not None:
+        recipe["expert_kwargs"] = json.dumps(recipe["expert_kwargs"])  # as --expert-kwargs takes it
+    return recipe
+
+
 #: The shipped imitation agent's recipe (``pretrained/rtd3_dagger_plume``): the defaults of ``sb3_plume dagger``.
-SHIPPED_RECIPE: dict[str, Any] = {
-    "method": "surge-cast",
-    "expert_kwargs": None,  # surge-cast: SHIPPED_TEACHER_KWARGS; another teacher: its own defaults
-    "config": Path("zoo_configs/rtd3_dagger.yml"),
-    "zeta_range": (2.0, 7.0),
-    "random_source": True,
-    "max_episode_seconds": 400.0,
-    "iterations": 8,
-    "episodes": 600,
-    "steps": 2000,
-    "exit_weight": 10.0,
-    "exit_window": 30,
-}
+SHIPPED_RECIPE = load_recipe("shipped")
+#: Its teacher's arguments (``--expert-kwargs '{}'`` for surge-cast's spec defaults).
+SHIPPED_TEACHER_KWARGS: str = SHIPPED_RECIPE["expert_kwargs"]
 #: The defaults of ``scripts/dagger_navigator.py``, which the earlier experiments' recorded commands rely on.
-PROBE_DEFAULTS: dict[str, Any] = {
-    "method": "surge-cast",
-    "expert_kwargs": None,
-    "config": Path("zoo_configs/rtd3_recipe.yml"),
-    "zeta_range": (2.0, 5.0),
-    "random_source": False,
-    "max_episode_seconds": None,
-    "iterations": 6,
-    "episodes": 200,
-    "steps": 1000,
-    "exit_weight": 1.0,
-    "exit_window": 30,
-}
+PROBE_DEFAULTS = load_recipe("earlier_experiments")
 
 
 def add_arguments(parser: argparse.ArgumentParser, defaults: dict[str, Any]) -> None:
@@ -73,10 +74,10 @@ def add_arguments(parser: argparse.ArgumentParser, defaults: dict[str, Any]) -> 
 
     parser.add_argument("--out", type=Path, required=True, help="run folder")
     parser.add_argument("--method", default=defaults["method"], choices=NAVIGATOR_METHODS, help="the teacher")
-    parser.add_argument("--expert-kwargs", default=defaults["expert_kwargs"], metavar="JSON",
-                        help="JSON object of the teacher's constructor arguments (angles in rad); with sb3_plume "
-                             f"dagger, None means {SHIPPED_TEACHER_KWARGS} for surge-cast and the defaults of any "
-                             "other teacher")
+    parser.add_argument("--expert-kwargs", default=None, metavar="JSON",
+                        help="JSON object of the teacher's constructor arguments (angles in rad); unset: the recipe's "
+                             f"({defaults['expert_kwargs']}) for {defaults['method']} and the defaults of any other "
+                             "teacher")
     parser.add_argument("--config", type=Path, default=defaults["config"],
                         help="rl-zoo3 style YAML of the student and its task (zoo_configs/... is also found in the "
                              "installed package)")
@@ -164,7 +165,8 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
     input, before any training)."""
     import torch
 
-    from sb3_plume.envs.task import observation_env_kwargs
+    from sb3_plume.envs.config import merge_env_kwargs
+    from sb3_plume.envs.wrappers.stack import policy_stack, recorded_stack
     from sb3_plume.experiments.policies import NavigatorPolicy, build_navigator, load_model, navigator_arguments
     from sb3_plume.experiments.settings import load_hyperparams
     from sb3_plume.experiments.training import build_model, make_training_env, split_hyperparams
@@ -182,26 +184,30 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
                                                                                args.method)
     expert = NavigatorPolicy(build_navigator(args.method, **expert_kwargs))
     # The config gives the task settings (and, without --init, the networks); DAgger steps one env.
-    kwargs, env_kwargs, _ = split_hyperparams(load_hyperparams(resolve_config(args.config), "rtd3"))
-    env_kwargs = {**env_kwargs, "zeta": float(args.zeta_range[0]), "zeta_range": tuple(args.zeta_range),
-                  "random_source": bool(args.random_source)}
+    hyperparams = load_hyperparams(resolve_config(args.config), "rtd3")
+    kwargs, env_kwargs, _ = split_hyperparams(hyperparams)
+    episodes = {"zeta_range": list(args.zeta_range), "random_source": bool(args.random_source)}
     if args.wind_angle_range is not None:
-        env_kwargs["wind_angle_range"] = tuple(args.wind_angle_range)
+        episodes["wind_angle_range"] = list(args.wind_angle_range)
+    env_kwargs = merge_env_kwargs(env_kwargs, {"zeta": float(args.zeta_range[0]), "episodes": episodes})
     if args.max_episode_seconds is not None:
         env_kwargs["max_episode_seconds"] = float(args.max_episode_seconds)
     if args.init is not None:
         model = load_model("rtd3", str(args.init))
     else:
-        model = build_model("rtd3", kwargs, make_training_env(args.zeta_range[0], args.seed, env_kwargs, 1),
-                            args.seed)
-    observation = observation_env_kwargs(env_kwargs)
-    recorded = getattr(model, "observation_env_kwargs", None)
-    if recorded is not None and recorded != observation:
-        raise ValueError(f"--init {args.init} was trained on the observation {recorded}, but --config gives "
-                         f"{observation}")
-    model.observation_env_kwargs = observation  # saved with the model: evaluation rebuilds this observation
+        env = make_training_env(args.zeta_range[0], args.seed, env_kwargs, 1,
+                                env_wrapper=hyperparams.get("env_wrapper"))
+        model = build_model("rtd3", kwargs, env, args.seed)
+    # The rollouts' wrappers: the observation and control ones the student acts through (no critic, no reward).
+    stack = policy_stack(hyperparams.get("env_wrapper"), env_kwargs)
+    record = getattr(model, "env_stack", None)
+    if record is None and getattr(model, "observation_env_kwargs", None) is not None:
+        record = {"observation_env_kwargs": model.observation_env_kwargs}
+    if record is not None and recorded_stack(record) != stack:
+        raise ValueError(f"--init {args.init} was trained with {recorded_stack(record)}, but --config gives {stack}")
+    model.env_stack = stack  # saved with the model: evaluation rebuilds these wrappers
     return {"args": args, "model": model, "expert": expert, "expert_kwargs": expert_kwargs, "env_kwargs": env_kwargs,
-            "settings": settings}
+            "env_wrapper": stack["env_wrapper"], "settings": settings}
 
 
 def train(job: dict[str, Any], command: str) -> int:
@@ -209,6 +215,7 @@ def train(job: dict[str, Any], command: str) -> int:
     import gymnasium as gym
 
     from sb3_plume.envs import PLUME_TRACKING_ID
+    from sb3_plume.envs.wrappers import apply_wrappers
     from sb3_plume.imitation.dagger import dagger, exit_reweight
 
     args, model, env_kwargs, settings = job["args"], job["model"], job["env_kwargs"], job["settings"]
@@ -221,17 +228,18 @@ def train(job: dict[str, Any], command: str) -> int:
         model.save(args.out / f"round{entry['round']}.zip")
         print(json.dumps(entry), flush=True)
 
-    make_env = lambda: gym.make(PLUME_TRACKING_ID, **env_kwargs)  # noqa: E731
+    make_env = lambda: apply_wrappers(gym.make(PLUME_TRACKING_ID, **env_kwargs), job["env_wrapper"])  # noqa: E731
     reweight = None
     if args.exit_weight != 1.0:
         probe_env = make_env()
-        reweight = exit_reweight(probe_env.unwrapped.task.plume_config, args.exit_weight, args.exit_window)
+        reweight = exit_reweight(probe_env.unwrapped.plume_config, args.exit_weight, args.exit_window)
         probe_env.close()
     dagger(model, job["expert"], make_env, settings, args.seed, log, reweight=reweight)
     model.save(args.out / "model.zip")
     record = {"command": command, "method": args.method, "expert_kwargs": job["expert_kwargs"],
               "config": str(args.config), "init": None if args.init is None else str(args.init),
               "env_kwargs": {k: list(v) if isinstance(v, tuple) else v for k, v in env_kwargs.items()},
+              "env_wrapper": job["env_wrapper"],
               "settings": vars(settings), "seed": args.seed, "rounds": rounds,
               "exit_weight": None if reweight is None else {"weight": args.exit_weight, "window": args.exit_window},
               "wall_s": round(time.perf_counter() - started, 1)}

@@ -118,7 +118,7 @@ def rollout_relabelled(model, expert, env: gym.Env, seeds: Sequence[int], expert
         env_shape, model_shape = getattr(env, name).shape, getattr(model, name).shape
         if env_shape != model_shape:
             raise ValueError(f"the env's {name} has shape {env_shape} but the model's has {model_shape}: build the "
-                             "env with the settings the model was trained with (e.g. observe_position)")
+                             "env in the wrapper stack the model was trained with (e.g. ObservePosition)")
     policy = model.policy
     policy.set_training_mode(False)
     action_dim = int(np.prod(model.action_space.shape))

@@ -12,7 +12,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import sb3_plume  # noqa: F401  (registers the env)
 from sb3_plume.envs import PlumeTrackingEnv, PlumeTrackingVecEnv
-from sb3_plume.envs.task import REWARD_FAILURE, REWARD_FOUND
+from sb3_plume.envs.config import REWARD_FAILURE, REWARD_FOUND, EpisodeDistribution
 from sb3_plume.navigators import heading_to_action
 
 ENV_ID = "sb3_plume/PlumeTracking-v0"
@@ -232,7 +232,7 @@ def test_docstring_example_runs():
 
 
 def test_random_source_moves_the_source_each_reset_reproducibly():
-    env = gym.make("sb3_plume/PlumeTracking-v0", random_source=True, zigzag_presearch=False)
+    env = gym.make("sb3_plume/PlumeTracking-v0", episodes={"random_source": True}, zigzag_presearch=False)
     sources = []
     for seed in range(20):
         _, info = env.reset(seed=seed)
@@ -268,87 +268,50 @@ def test_detection_reward_is_configurable_and_validated():
         PlumeTrackingEnv(detection_reward=-1.0)
 
 
-@pytest.mark.parametrize("policy", ["random", "straight"])
-def test_distance_shaping_adds_the_same_discounted_return_to_every_episode(policy):
-    """Potential-based shaping telescopes: discounted shaped minus plain return = k * start distance."""
-    gamma, k = 0.95, 0.2
-    rng = np.random.default_rng(0)
-    for seed in range(3):
-        returns, starts = [], []
-        actions = rng.uniform(-1, 1, 400) if policy == "random" else np.zeros(400)  # the same episode twice
-        for shaping in (0.0, k):
-            env = PlumeTrackingEnv(detection_reward=0.1, distance_shaping=shaping, shaping_gamma=gamma)
-            _, info = env.reset(seed=seed)
-            starts.append(info["distance_to_source"])
-            total, t, done = 0.0, 0, False
-            while not done:
-                _, reward, terminated, truncated, info = env.step(actions[t:t + 1])
-                total += gamma**t * reward
-                t, done = t + 1, terminated or truncated
-            returns.append(total)
-        assert starts[0] == starts[1]
-        assert returns[1] - returns[0] == pytest.approx(k * starts[0], rel=1e-9, abs=1e-9)
+def test_config_groups_take_objects_or_mappings_and_name_unknown_fields():
+    """``robot``, ``sensor`` and ``episodes`` are frozen config objects, or mappings of their fields (YAML)."""
+    env = PlumeTrackingEnv(episodes=EpisodeDistribution(random_source=True), sensor={"delta_max": 400.0},
+                           start=(80.0, -40.0), threshold=50.0)
+    assert env.task_config.episodes.random_source and env.task_config.episodes.start == (80.0, -40.0)
+    assert env.task_config.sensor == sb3_plume.envs.SensorConfig(threshold=50.0, delta_max=400.0)
+    with pytest.raises(TypeError, match=r"episodes: unknown field\(s\) \['random_sorce'\]"):
+        PlumeTrackingEnv(episodes={"random_sorce": True})
 
 
-def test_distance_shaping_settings_are_validated():
-    with pytest.raises(ValueError, match=r"distance_shaping=-0.1 is outside the accepted range \[0, 1000\]"):
-        PlumeTrackingEnv(distance_shaping=-0.1)
-    with pytest.raises(ValueError, match=r"shaping_gamma=1.5 is outside the accepted range \(0, 1\]"):
-        PlumeTrackingEnv(distance_shaping=0.1, shaping_gamma=1.5)
+@pytest.mark.parametrize(("keyword", "hint"), [
+    ("random_source", "a field of episodes="), ("delta_max", "a field of sensor="),
+    ("observe_position", "the wrapper sb3_plume.envs.wrappers.ObservePosition"),
+    ("residual_to", "the wrapper sb3_plume.envs.wrappers.ResidualControl"),
+    ("teacher", "teacher labels are no longer part of the env"),
+])
+def test_keywords_of_earlier_versions_say_where_they_went(keyword, hint):
+    with pytest.raises(TypeError, match=re.escape(hint)):
+        PlumeTrackingEnv(**{keyword: True})
 
 
-def test_observe_position_appends_the_scaled_position():
-    env = PlumeTrackingEnv(observe_position=True)
-    assert env.observation_space.shape == (7,)
-    gym_check_env(env, skip_render_check=True)
-    obs, info = env.reset(seed=1)
-    for _ in range(20):
-        x, y = info["position"]
-        np.testing.assert_allclose(obs[5:], [(x - 50.0) / 50.0, y / 50.0], rtol=1e-5, atol=1e-6)
-        obs, _, terminated, truncated, info = env.step(np.array([0.3]))
-        assert env.observation_space.contains(obs)
-        if terminated or truncated:
-            break
-    # The first five components are the paper's.
-    obs5, _ = PlumeTrackingEnv().reset(seed=1)
-    obs7, _ = PlumeTrackingEnv(observe_position=True).reset(seed=1)
-    np.testing.assert_array_equal(obs5, obs7[:5])
+def test_the_constructor_takes_at_most_fifteen_keywords():
+    import inspect
+
+    parameters = inspect.signature(PlumeTrackingEnv.__init__).parameters
+    assert len([p for p in parameters.values() if p.kind == p.POSITIONAL_OR_KEYWORD]) - 1 <= 15  # self
 
 
-def test_log_delta_encoding_maps_the_time_since_detection():
-    """``delta_encoding="log"``: log(1 + delta) / log(1 + delta_max), 1 before any detection, the rest unchanged."""
-    linear = PlumeTrackingEnv(zeta=5.0, delta_max=400.0)
-    log = PlumeTrackingEnv(zeta=5.0, delta_max=400.0, delta_encoding="log")
-    gym_check_env(log, skip_render_check=True)
-    obs_lin, _ = linear.reset(seed=3)
-    obs_log, _ = log.reset(seed=3)
-    seen = set()
-    for _ in range(60):
-        delta = float(log.unwrapped.task.time_since_detection(np.array([0]))[0])
-        np.testing.assert_array_equal(obs_lin[[0, 1, 2, 3]], obs_log[[0, 1, 2, 3]])  # same trial, same robot
-        expected = 1.0 if not math.isfinite(delta) else math.log1p(min(delta, 400.0)) / math.log1p(400.0)
-        assert obs_log[4] == pytest.approx(expected, abs=1e-6)
-        assert obs_lin[4] == pytest.approx(1.0 if not math.isfinite(delta) else min(delta, 400.0) / 400.0, abs=1e-6)
-        seen.add(round(delta))
-        action = np.array([0.2], dtype=np.float32)
-        obs_lin, _, done_lin, _, _ = linear.step(action)
-        obs_log, _, done_log, _, _ = log.step(action)
-        assert done_lin == done_log
-        if done_log:
-            break
-    assert len(seen) > 3  # the trial met odour and lost it, so delta took several values
-    # 3 s after a loss: 0.0075 linearly, 0.23 on the log scale.
-    assert math.log1p(3.0) / math.log1p(400.0) == pytest.approx(0.231, abs=1e-3)
-
-
-def test_bad_delta_encoding_is_rejected():
-    with pytest.raises(ValueError, match=r"delta_encoding='cubic' must be one of \('linear', 'log'\)"):
-        PlumeTrackingEnv(delta_encoding="cubic")
+def test_the_env_computes_no_privileged_state():
+    """Only the wrapper PrivilegedState computes it (tests/test_wrappers.py)."""
+    env = PlumeTrackingEnv(zeta=5.0)
+    _, info = env.reset(seed=0)
+    assert "privileged_state" not in info
+    _, _, _, _, info = env.step(np.zeros(1, np.float32))
+    assert "privileged_state" not in info
+    venv = PlumeTrackingVecEnv(n_envs=2)
+    venv.reset()
+    assert all("privileged_state" not in info for info in venv.reset_infos)
+    assert all("privileged_state" not in info for info in venv.step(np.zeros((2, 1), np.float32))[3])
 
 
 def test_zeta_and_wind_direction_randomization_per_reset():
     """``zeta_range`` / ``wind_angle_range`` draw a turbulence and a turned mean wind at every reset."""
-    env = gym.make("sb3_plume/PlumeTracking-v0", zeta_range=[2.0, 6.0], wind_angle_range=(-45.0, 45.0),
+    env = gym.make("sb3_plume/PlumeTracking-v0", episodes={"zeta_range": [2.0, 6.0], "wind_angle_range": (-45.0, 45.0)},
                    zigzag_presearch=False)
     sim = env.unwrapped.task.sim
     drawn = []
@@ -364,8 +327,8 @@ def test_zeta_and_wind_direction_randomization_per_reset():
     env.reset(seed=7)
     assert (sim.configs[0].zeta, np.degrees(np.arctan2(*sim.mean_wind[0][::-1]))) == pytest.approx(drawn[7])
     # Without meander (zeta 0) the robot measures exactly the turned mean wind.
-    still = gym.make("sb3_plume/PlumeTracking-v0", zeta_range=[0.0, 0.0], wind_angle_range=[30.0, 30.0],
-                     zigzag_presearch=False)
+    still = gym.make("sb3_plume/PlumeTracking-v0", zigzag_presearch=False,
+                     episodes={"zeta_range": [0.0, 0.0], "wind_angle_range": [30.0, 30.0]})
     obs, _ = still.reset(seed=0)
     np.testing.assert_allclose(obs[2:4], [math.cos(math.radians(30)), math.sin(math.radians(30))], atol=1e-5)
     plain = gym.make("sb3_plume/PlumeTracking-v0", zigzag_presearch=False)
@@ -381,4 +344,4 @@ def test_zeta_and_wind_direction_randomization_per_reset():
 ])
 def test_randomization_ranges_are_validated(kwargs, message):
     with pytest.raises(ValueError, match=re.escape(message)):
-        PlumeTrackingEnv(**kwargs)
+        PlumeTrackingEnv(episodes=kwargs)

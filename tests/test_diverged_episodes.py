@@ -32,7 +32,7 @@ def test_unstable_names_the_diverged_plume_and_the_others_advance_untouched():
 
 
 def test_batched_env_truncates_only_the_diverged_episode_with_a_finite_observation():
-    env = PlumeTrackingVecEnv(3, end_diverged_episodes=True, **ENV)
+    env = PlumeTrackingVecEnv(3, episodes={"end_diverged_episodes": True}, **ENV)
     env.seed(0)
     env.reset()
     env.task.sim.u[1, 10, 10] = np.nan
@@ -57,7 +57,7 @@ def test_without_the_option_the_divergence_raises():
 
 
 def test_a_reset_whose_plume_diverges_draws_the_next_episode(monkeypatch):
-    env = PlumeTrackingEnv(end_diverged_episodes=True, **ENV)
+    env = PlumeTrackingEnv(episodes={"end_diverged_episodes": True}, **ENV)
     sim = env.task.sim
     real_reset, calls = type(sim).reset, []
 
@@ -80,4 +80,4 @@ def test_the_training_env_ends_diverged_episodes():
     for n_envs in (1, 2):
         env = make_training_env(2.0, seed=0, env_kwargs={"max_episode_seconds": 400.0}, n_envs=n_envs)
         inner = env.venv if n_envs > 1 else env.envs[0].unwrapped
-        assert inner.task.task.end_diverged_episodes
+        assert inner.task_config.episodes.end_diverged_episodes

@@ -8,7 +8,8 @@ import pytest
 from sb3_plume.envs import PlumeTrackingEnv, PlumeTrackingVecEnv
 from sb3_plume.envs.task import DOWNWIND_START_HALF_ANGLE
 
-KWARGS = {"random_source": True, "zigzag_presearch": False}
+KWARGS = {"zigzag_presearch": False}
+RANDOM_SOURCE = {"random_source": True}
 
 
 def start_angles(env: PlumeTrackingEnv, seeds: range) -> tuple[np.ndarray, np.ndarray]:
@@ -25,18 +26,20 @@ def start_angles(env: PlumeTrackingEnv, seeds: range) -> tuple[np.ndarray, np.nd
 
 
 def test_every_start_is_downwind_of_its_source_also_with_the_wind_turned():
-    env = PlumeTrackingEnv(zeta=2.0, downwind_start_probability=1.0, wind_angle_range=(-20, 20), **KWARGS)
+    episodes = {"downwind_start_probability": 1.0, "wind_angle_range": (-20, 20), **RANDOM_SOURCE}
+    env = PlumeTrackingEnv(zeta=2.0, episodes=episodes, **KWARGS)
     angles, distances = start_angles(env, range(60))
     assert np.all(angles <= DOWNWIND_START_HALF_ANGLE + 1e-9)
-    assert np.all(distances >= env.unwrapped.task.task.min_start_distance)
+    assert np.all(distances >= env.unwrapped.task_config.episodes.min_start_distance)
     # The sources are drawn anew with their starts and still spread over the area.
     sources = np.array([env.reset(seed=s)[1]["source"] for s in range(60)])
     assert np.ptp(sources[:, 1]) > 40.0
 
 
 def test_uniform_starts_are_downwind_far_less_often_and_the_probability_mixes_them():
-    uniform, _ = start_angles(PlumeTrackingEnv(zeta=2.0, **KWARGS), range(200))
-    mixed, _ = start_angles(PlumeTrackingEnv(zeta=2.0, downwind_start_probability=0.5, **KWARGS), range(200))
+    uniform, _ = start_angles(PlumeTrackingEnv(zeta=2.0, episodes=RANDOM_SOURCE, **KWARGS), range(200))
+    half = {"downwind_start_probability": 0.5, **RANDOM_SOURCE}
+    mixed, _ = start_angles(PlumeTrackingEnv(zeta=2.0, episodes=half, **KWARGS), range(200))
     in_cone = DOWNWIND_START_HALF_ANGLE + 1e-9
     assert np.mean(uniform <= in_cone) < 0.3
     # Half the resets downwind, the other half uniform (a quarter of those in the cone by chance at most).
@@ -44,11 +47,12 @@ def test_uniform_starts_are_downwind_far_less_often_and_the_probability_mixes_th
 
 
 def test_a_fixed_source_keeps_its_place_and_the_batched_env_draws_the_same_starts():
-    env = PlumeTrackingEnv(zeta=2.0, source=(30.0, 10.0), zigzag_presearch=False, downwind_start_probability=1.0)
+    env = PlumeTrackingEnv(zeta=2.0, source=(30.0, 10.0), zigzag_presearch=False,
+                           episodes={"downwind_start_probability": 1.0})
     angles, _ = start_angles(env, range(20))
     assert np.all(angles <= DOWNWIND_START_HALF_ANGLE + 1e-9)
     assert env.reset(seed=3)[1]["source"] == pytest.approx((30.0, 10.0))
-    kwargs = {"downwind_start_probability": 1.0, **KWARGS}
+    kwargs = {"episodes": {"downwind_start_probability": 1.0, **RANDOM_SOURCE}, **KWARGS}
     single = PlumeTrackingEnv(zeta=2.0, **kwargs)
     batched = PlumeTrackingVecEnv(n_envs=2, zeta=2.0, **kwargs)
     batched.seed(11)
@@ -59,12 +63,13 @@ def test_a_fixed_source_keeps_its_place_and_the_batched_env_draws_the_same_start
 
 
 def test_a_source_with_no_room_downwind_and_a_bad_probability_are_clear_errors():
-    env = PlumeTrackingEnv(zeta=2.0, source=(94.0, 0.0), zigzag_presearch=False, downwind_start_probability=1.0)
+    env = PlumeTrackingEnv(zeta=2.0, source=(94.0, 0.0), zigzag_presearch=False,
+                           episodes={"downwind_start_probability": 1.0})
     with pytest.raises(ValueError, match=r"no start downwind of the source \(94.0, 0.0\)"):
         env.reset(seed=0)
     for bad in (-0.1, 1.5, float("nan")):
         with pytest.raises(ValueError, match=r"downwind_start_probability=.* must be in \[0, 1\]"):
-            PlumeTrackingEnv(zeta=2.0, downwind_start_probability=bad)
+            PlumeTrackingEnv(zeta=2.0, episodes={"downwind_start_probability": bad})
 
 
 def test_the_evaluation_draws_downwind_starts_and_their_sources_from_the_trial_seed():

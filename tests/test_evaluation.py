@@ -102,13 +102,36 @@ def test_a_model_trained_with_the_position_observation_gets_it_in_every_trial(tm
     from sb3_plume.envs import PlumeTrackingEnv
 
     path = tmp_path / "td3_position.zip"
-    TD3("MlpPolicy", PlumeTrackingEnv(observe_position=True), policy_kwargs={"net_arch": [8]}, seed=0,
-        device="cpu").save(path)
+    from sb3_plume.envs.wrappers import ObservePosition
+
+    model = TD3("MlpPolicy", ObservePosition(PlumeTrackingEnv()), policy_kwargs={"net_arch": [8]}, seed=0, device="cpu")
+    model.env_stack = {"env_wrapper": ["sb3_plume.envs.wrappers.ObservePosition"], "env_kwargs": {}}
+    model.save(path)
     for workers in (1, 2):
         result = evaluate(PolicySpec("td3", model_path=str(path)),
                           EvaluationConfig(**dict(QUICK, episodes=2, max_seconds=60.0, workers=workers)))
         assert len(result.trials) == 2
-    assert ModelPolicy(TD3.load(path)).env_kwargs == {"observe_position": True}
+    assert ModelPolicy(TD3.load(path)).env_wrapper == [{"sb3_plume.envs.wrappers.ObservePosition": {}}]
+
+
+def test_a_model_of_an_earlier_version_maps_its_observation_keywords_and_one_without_a_record_fails_clearly(
+        tmp_path):
+    from stable_baselines3 import TD3
+
+    from sb3_plume.envs import PlumeTrackingEnv
+    from sb3_plume.envs.wrappers import ObservePosition
+
+    path = tmp_path / "td3_old.zip"
+    model = TD3("MlpPolicy", ObservePosition(PlumeTrackingEnv()), policy_kwargs={"net_arch": [8]}, seed=0, device="cpu")
+    model.observation_env_kwargs = {"observe_position": True}  # what earlier versions saved
+    model.save(path)
+    assert ModelPolicy(TD3.load(path)).env_wrapper == [{"sb3_plume.envs.wrappers.ObservePosition": {}}]
+    del model.observation_env_kwargs
+    model.save(path)
+    with pytest.raises(ValueError, match=r"observations of shape \(7,\), but its recorded wrapper stack \[\] gives "
+                                         r"\(5,\)"):
+        evaluate(PolicySpec("td3", model_path=str(path)),
+                 EvaluationConfig(**dict(QUICK, episodes=1, max_seconds=30.0, workers=1)))
 
 
 def test_json_schema(tmp_path):

@@ -117,7 +117,7 @@ def test_sample_action_during_a_policy_warmup_is_the_policy_action():
 
 
 def test_replayed_zetas_are_drawn_with_their_probability_and_otherwise_the_stage_zeta():
-    env = PlumeTrackingEnv(zeta=4.0, replay_zetas=[2.0, 3.0], replay_zeta_probability=0.5)
+    env = PlumeTrackingEnv(zeta=4.0, episodes={"replay_zetas": [2.0, 3.0], "replay_zeta_probability": 0.5})
     seen = []
     for seed in range(40):
         env.reset(seed=seed)
@@ -126,16 +126,16 @@ def test_replayed_zetas_are_drawn_with_their_probability_and_otherwise_the_stage
     assert set(counts) == {2.0, 3.0, 4.0} and 10 <= counts[4.0] <= 30
     env.unwrapped.set_zeta(5.0)  # a new stage's zeta is what the resets fall back to
     assert {env.reset(seed=s)[1]["zeta"] for s in range(40)} == {2.0, 3.0, 5.0}
-    always = PlumeTrackingEnv(zeta=4.0, replay_zetas=[2.0], replay_zeta_probability=1.0)
+    always = PlumeTrackingEnv(zeta=4.0, episodes={"replay_zetas": [2.0], "replay_zeta_probability": 1.0})
     assert {always.reset(seed=s)[1]["zeta"] for s in range(5)} == {2.0}
 
 
 def test_the_curriculum_replays_the_earlier_stages_zetas(tmp_path):
     (tmp_path / "replay").mkdir()
     stages = two_stages(tmp_path / "replay", {"replay_earlier_zetas": 0.5})
-    assert "replay_zetas" not in stages[0]["env_kwargs"]
-    env_kwargs = stages[1]["env_kwargs"]
-    assert env_kwargs["replay_zetas"] == [2.0] and env_kwargs["replay_zeta_probability"] == 0.5
+    assert "replay_zetas" not in stages[0]["env_kwargs"].get("episodes", {})
+    episodes = stages[1]["env_kwargs"]["episodes"]
+    assert episodes["replay_zetas"] == [2.0] and episodes["replay_zeta_probability"] == 0.5
 
 
 @pytest.mark.parametrize(("section", "message"), [
@@ -158,12 +158,12 @@ def test_bad_curriculum_options_are_named(section, message):
 ])
 def test_bad_replay_settings_are_named(kwargs, message):
     with pytest.raises(ValueError, match=message):
-        PlumeTrackingEnv(**kwargs)
+        PlumeTrackingEnv(episodes=kwargs)
 
 
 def test_training_envs_skip_episodes_the_presearch_already_ended():
     """A 25-s episode often ends in the zigzag before any detection: training must never hand it to the agent."""
-    kwargs = {"max_episode_seconds": 25, "random_source": True}
+    kwargs = {"max_episode_seconds": 25, "episodes": {"random_source": True}}
     env = make_training_env(2.0, seed=3, env_kwargs=kwargs)
     task = env.envs[0].unwrapped.task
     skipped = 0

@@ -246,7 +246,7 @@ def test_a_trial_the_presearch_ended_has_no_steps_and_is_scored_as_the_evaluatio
     from sb3_plume.imitation.dagger import DAGGER_ENV_INDEX, presearch_outcome
     from sb3_plume.seeding import episode_seed
 
-    env = PlumeTrackingEnv(zeta=5.0, max_episode_seconds=400.0, random_source=True)
+    env = PlumeTrackingEnv(zeta=5.0, max_episode_seconds=400.0, episodes={"random_source": True})
     outcomes = {}
     for seed in range(90000, 90020):  # these seeds hold both kinds (found by scanning them)
         _, info = env.reset(seed=seed)
@@ -270,10 +270,11 @@ def test_a_trial_the_presearch_ended_has_no_steps_and_is_scored_as_the_evaluatio
     assert len(acted.actions) >= 1
     # DAgger keeps them out of its dataset (fit_actor needs steps) and in its success rate.
     log = []
-    dataset = dagger(model, expert, lambda: PlumeTrackingEnv(zeta=5.0, max_episode_seconds=60.0, random_source=True),
+    dataset = dagger(model, expert, lambda: PlumeTrackingEnv(zeta=5.0, max_episode_seconds=60.0,
+                                                             episodes={"random_source": True}),
                      DaggerSettings(iterations=0, episodes=12, gradient_steps=1, batch_size=2), seed=0,
                      log=log.append)
-    short = PlumeTrackingEnv(zeta=5.0, max_episode_seconds=60.0, random_source=True)
+    short = PlumeTrackingEnv(zeta=5.0, max_episode_seconds=60.0, episodes={"random_source": True})
     ended = sum(presearch_outcome(short, short.reset(seed=episode_seed(0, DAGGER_ENV_INDEX, k))[1]) is not None
                 for k in range(12))
     assert ended > 0  # in 60 s many zigzags meet no odour

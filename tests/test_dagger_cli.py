@@ -11,6 +11,7 @@ import pytest
 from sb3_plume.cli.dagger import SHIPPED_RECIPE, SHIPPED_TEACHER_KWARGS, add_arguments
 from sb3_plume.cli.main import main
 
+W = "sb3_plume.envs.wrappers."
 TINY = ["--iterations", "0", "--episodes", "2", "--steps", "2", "--batch-size", "2", "--max-episode-seconds", "12",
         "--seed", "3"]
 
@@ -25,8 +26,9 @@ def test_defaults_are_the_shipped_recipe_and_the_record_replays_it_from_any_fold
     assert record["method"] == SHIPPED_RECIPE["method"]
     assert record["expert_kwargs"] == json.loads(SHIPPED_TEACHER_KWARGS)
     assert record["exit_weight"] == {"weight": 10.0, "window": 30}
-    assert record["env_kwargs"]["zeta_range"] == [2.0, 7.0] and record["env_kwargs"]["random_source"] is True
-    assert record["env_kwargs"]["observe_position"] is True and record["env_kwargs"]["delta_encoding"] == "log"
+    episodes = record["env_kwargs"]["episodes"]
+    assert episodes["zeta_range"] == [2.0, 7.0] and episodes["random_source"] is True
+    assert record["env_wrapper"] == [{W + "ObservePosition": {}}, {W + "LogDelta": {"delta_max": 400}}]
     assert record["env_kwargs"]["max_episode_seconds"] == 12.0  # the option given beats the recipe's 400 s
     # The recorded command spells out every option, so it replays the job even if the defaults change.
     words = shlex.split(record["command"])
@@ -44,7 +46,20 @@ def test_defaults_are_the_shipped_recipe_and_the_record_replays_it_from_any_fold
     assert main(words[1:]) == 0
     first, again = (RecurrentTD3.load(tmp_path / name / "model.zip") for name in ("first", "again"))
     assert parameters_digest(first) == parameters_digest(again)
-    assert first.observation_env_kwargs == {"observe_position": True, "delta_encoding": "log", "delta_max": 400}
+    assert first.env_stack == {"env_wrapper": record["env_wrapper"], "env_kwargs": {}}
+
+
+def test_the_recipes_are_read_from_the_config_file():
+    """``sb3_plume dagger``'s defaults are the ``dagger: shipped`` section of zoo_configs/rtd3_dagger.yml."""
+    import yaml
+
+    from sb3_plume.cli.dagger import RECIPE_FILE, load_recipe
+
+    shipped = yaml.safe_load(RECIPE_FILE.read_text())["dagger"]["shipped"]
+    assert SHIPPED_RECIPE["iterations"] == shipped["iterations"] == 8
+    assert json.loads(SHIPPED_TEACHER_KWARGS) == shipped["expert_kwargs"]
+    with pytest.raises(ValueError, match="no dagger recipe 'nope'"):
+        load_recipe("nope")
 
 
 def test_another_teacher_gets_its_own_defaults_not_surge_casts(tmp_path):

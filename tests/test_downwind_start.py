@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from sb3_plume.envs import PlumeTrackingEnv, PlumeTrackingVecEnv
-from sb3_plume.envs.task import DOWNWIND_START_HALF_ANGLE
+from sb3_plume.envs.config import DOWNWIND_START_HALF_ANGLE
 
 KWARGS = {"zigzag_presearch": False}
 RANDOM_SOURCE = {"random_source": True}

@@ -122,21 +122,22 @@ def test_the_observation_settings_travel_with_the_model_into_exports_and_evaluat
     proc = run_script("dagger_navigator.py", "--out", str(tmp_path), "--config", str(config), "--iterations", "0",
                       "--episodes", "1", "--steps", "1", "--batch-size", "1", "--seed", "3")
     assert proc.returncode == 0, proc.stderr
-    expected = {"observe_position": True, "delta_max": 400, "delta_encoding": "log"}
+    wrappers = [{"sb3_plume.envs.wrappers.ObservePosition": {}},
+                {"sb3_plume.envs.wrappers.LogDelta": {"delta_max": 400}}]
     model = load_model("rtd3", str(tmp_path / "model.zip"))
-    assert model.observation_env_kwargs == expected
+    assert model.env_stack == {"env_wrapper": wrappers, "env_kwargs": {}}
     folder = export_policy(model, tmp_path / "export", env_id="sb3_plume/PlumeTracking-v0")
-    assert json.loads((folder / "manifest.json").read_text())["observation_env_kwargs"] == expected
+    assert json.loads((folder / "manifest.json").read_text())["env_wrapper"] == wrappers
     for loaded in (model, load_model("rtd3", str(folder))):
         policy = ModelPolicy(loaded)
-        assert policy.env_kwargs == expected
+        assert policy.env_wrapper == wrappers
         env = make_env(EvaluationConfig(zeta=2.0, episodes=1, workers=1, progress=False), policy)
-        assert (env.task.task.delta_encoding, env.task.task.delta_max) == ("log", 400.0)
+        assert type(env).__name__ == "LogDelta" and env.delta_max == 400.0
     # --init refuses a config whose observation differs from the model's.
     proc = run_script("dagger_navigator.py", "--out", str(tmp_path / "again"), "--init", str(tmp_path / "model.zip"),
                       "--iterations", "0", "--episodes", "1", "--steps", "1", "--batch-size", "1")
     assert proc.returncode != 0 and "Traceback" not in proc.stderr
-    assert "was trained on the observation" in proc.stderr, proc.stderr
+    assert "was trained with" in proc.stderr, proc.stderr
 
 
 def test_imitation_error_splits_the_students_error_by_the_teachers_state():

@@ -116,11 +116,13 @@ def test_an_env_without_privileged_state_is_a_clear_error():
 
 
 def test_the_plume_env_batched_feeds_its_privileged_state_to_the_buffer():
-    """PlumeTrackingVecEnv under a VecMonitor (how training runs): the stored s_t are the env's, clock included."""
-    from sb3_plume.envs.task import PRIVILEGED_STATE_NAMES
+    """PlumeTrackingVecEnv under a VecMonitor (how training runs): the stored s_t are the wrapper's, reset infos and
+    clock included."""
+    from sb3_plume.envs.wrappers import PRIVILEGED_STATE_NAMES
     from sb3_plume.experiments.training import make_training_env
 
-    env = make_training_env(2.0, seed=0, env_kwargs={"max_episode_seconds": 60}, n_envs=2)
+    env = make_training_env(2.0, seed=0, env_kwargs={"max_episode_seconds": 60}, n_envs=2,
+                            env_wrapper=["sb3_plume.envs.wrappers.PrivilegedState"])
     model = RecurrentTD3("MlpLstmPolicy", env, learning_starts=10**9, train_freq=(8, "step"), seed=0,
                          policy_kwargs=dict(net_arch=[8], features_dim=8, rnn_hidden_size=8,
                                             privileged_state_dim=len(PRIVILEGED_STATE_NAMES)))

@@ -170,7 +170,11 @@ def test_env_kwarg_overrides_the_config_for_this_call(tmp_path: Path) -> None:
     assert all(e["time"] <= 30 + 1e-6 for e in episodes)
     bad = train("--algo", "td3", "--config", str(config), "--output", str(tmp_path / "bad"), "--stage", "1",
                 "--env-kwarg", "max_episode_secs=30", check=False)
-    assert bad.returncode == 2 and "unknown env keyword" in bad.stderr and "Traceback" not in bad.stderr
+    assert bad.returncode == 2 and "unknown keyword(s): max_episode_secs" in bad.stderr
+    assert "Traceback" not in bad.stderr
+    moved = train("--algo", "td3", "--config", str(config), "--output", str(tmp_path / "moved"), "--stage", "1",
+                  "--env-kwarg", "random_source=true", check=False)
+    assert moved.returncode == 2 and "random_source (a field of episodes=" in moved.stderr
 
 
 def test_init_from_fine_tunes_saved_weights_in_a_new_run(tmp_path: Path) -> None:
@@ -181,11 +185,11 @@ def test_init_from_fine_tunes_saved_weights_in_a_new_run(tmp_path: Path) -> None
     # Stage 3 of another folder starts from stage 1's weights, with randomized conditions: no stage 2 needed.
     tuned = tmp_path / "tuned"
     train("--stage", "3", "--output", str(tuned), "--init-from", str(out / "stage1" / "model.zip"), *common,
-          "--env-kwarg", "zeta_range=[2, 6]", "--env-kwarg", "wind_angle_range=[-45, 45]")
+          "--env-kwarg", "episodes.zeta_range=[2, 6]", "--env-kwarg", "episodes.wind_angle_range=[-45, 45]")
     summary = json.loads((tuned / "stage3" / "summary.json").read_text())
     assert summary["initial_parameters"] == first["final_parameters"]
     assert summary["initialized_from"].endswith("stage1/model.zip")
-    assert summary["env_kwargs"]["zeta_range"] == [2, 6]
+    assert summary["env_kwargs"]["episodes"]["zeta_range"] == [2, 6]
 
     missing = train("--stage", "1", "--output", str(tmp_path / "x"), "--init-from", str(tmp_path / "nope.zip"),
                     *common, check=False)
@@ -209,8 +213,7 @@ def test_init_from_an_agent_of_another_observation_names_the_shapes(tmp_path: Pa
     assert len(proc.stderr.strip().splitlines()) <= 2  # usage line and the error, not a list of tensors
     # The same from a saved model .zip trained with the position.
     (tmp_path / "position").mkdir()
-    env_kwargs = {"zeta": 2.0, "max_episode_seconds": 200, "timeout_is_terminal": True, "observe_position": True}
-    with_position = small_config("td3", tmp_path / "position", env_kwargs=env_kwargs)
+    with_position = small_config("td3", tmp_path / "position", env_wrapper=["sb3_plume.envs.wrappers.ObservePosition"])
     train("--algo", "td3", "--config", str(with_position), "--stage", "1", "--episodes", "2", "--eval-episodes", "0",
           "--output", str(tmp_path / "pos_run"))
     proc = train("--algo", "td3", "--config", str(small_config("td3", tmp_path)), "--stage", "1", "--episodes", "2",
@@ -220,11 +223,12 @@ def test_init_from_an_agent_of_another_observation_names_the_shapes(tmp_path: Pa
     assert "Traceback" not in proc.stderr
     # Same size, another meaning: the shipped agent reads delta on a log scale (its manifest says so).
     (tmp_path / "linear").mkdir()
-    linear = small_config("rtd3", tmp_path / "linear", env_kwargs=env_kwargs)
+    linear = small_config("rtd3", tmp_path / "linear", env_wrapper=["sb3_plume.envs.wrappers.ObservePosition"])
     proc = train("--algo", "rtd3", "--config", str(linear), "--stage", "1", "--episodes", "2", "--eval-episodes", "0",
                  "--output", str(tmp_path / "run3"), "--init-from", "pretrained:rtd3_dagger_plume", check=False)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
-    assert "it was trained on the observation {'observe_position': True, 'delta_max': 400" in proc.stderr, proc.stderr
+    assert "it was trained with {'env_wrapper': [{'sb3_plume.envs.wrappers.ObservePosition': {}}, " \
+           "{'sb3_plume.envs.wrappers.LogDelta': {'delta_max': 400}}]" in proc.stderr, proc.stderr
 
 
 def test_snapshots_are_kept_after_the_stage_and_load(tmp_path: Path) -> None:

@@ -166,7 +166,7 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
     import torch
 
     from sb3_plume.envs.config import merge_env_kwargs
-    from sb3_plume.envs.wrappers.stack import policy_stack, recorded_stack
+    from sb3_plume.envs.wrappers.stack import model_stack, policy_stack
     from sb3_plume.experiments.policies import NavigatorPolicy, build_navigator, load_model, navigator_arguments
     from sb3_plume.experiments.settings import load_hyperparams
     from sb3_plume.experiments.training import build_model, make_training_env, split_hyperparams
@@ -200,11 +200,9 @@ def prepare(args: argparse.Namespace) -> dict[str, Any]:
         model = build_model("rtd3", kwargs, env, args.seed)
     # The rollouts' wrappers: the observation and control ones the student acts through (no critic, no reward).
     stack = policy_stack(hyperparams.get("env_wrapper"), env_kwargs)
-    record = getattr(model, "env_stack", None)
-    if record is None and getattr(model, "observation_env_kwargs", None) is not None:
-        record = {"observation_env_kwargs": model.observation_env_kwargs}
-    if record is not None and recorded_stack(record) != stack:
-        raise ValueError(f"--init {args.init} was trained with {recorded_stack(record)}, but --config gives {stack}")
+    recorded = model_stack(model)
+    if recorded is not None and recorded != stack:
+        raise ValueError(f"--init {args.init} was trained with {recorded}, but --config gives {stack}")
     model.env_stack = stack  # saved with the model: evaluation rebuilds these wrappers
     return {"args": args, "model": model, "expert": expert, "expert_kwargs": expert_kwargs, "env_kwargs": env_kwargs,
             "env_wrapper": stack["env_wrapper"], "settings": settings}

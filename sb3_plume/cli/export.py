@@ -59,17 +59,20 @@ def run(args: argparse.Namespace) -> int:
     if args.evaluation is not None:  # read and checked before anything is written
         evaluation = json.loads(args.evaluation.read_text())
         table = table_lines(evaluation, method, str(model_path))
+    from sb3_plume.envs.wrappers.stack import model_stack
+
     model = load_model(algo, str(model_path))
     folder = export_policy(model, args.out or default_out(args.name), env_id=PLUME_TRACKING_ID)
     if evaluation is not None:
         lines += ["", *table]
     if args.note:
         lines += ["", args.note]
-    observation = getattr(model, "observation_env_kwargs", None)
-    if observation:  # recorded by the training commands; the manifest carries it
-        lines += ["", f"Observation: env keywords `{json.dumps(observation)}` (in `manifest.json`; `sb3_plume "
-                  "evaluate` applies them). Your own env needs the same: "
-                  f"`gym.make('{PLUME_TRACKING_ID}', **{observation!r})`."]
+    stack = model_stack(model)
+    if stack is not None and (stack["env_wrapper"] or stack["env_kwargs"]):  # recorded by the training commands
+        lines += ["", f"Wrappers and env keywords: `{json.dumps(stack)}` (in `manifest.json`; `sb3_plume evaluate` "
+                  "rebuilds them). Your own env needs the same: "
+                  f"`apply_wrappers(gym.make('{PLUME_TRACKING_ID}', **{stack['env_kwargs']!r}), "
+                  f"{stack['env_wrapper']!r})` with `sb3_plume.envs.wrappers.apply_wrappers`."]
     shipped = folder.resolve().parent == default_out(args.name).resolve().parent and folder.parent.name == "pretrained"
     if shipped:  # inside the package: the name users load it by
         lines += ["", f"Use: `sb3_plume evaluate --method {method} --model pretrained:{args.name} --zeta 5`, or "

@@ -69,15 +69,24 @@ def stage_episodes(text: str) -> int | tuple[int, ...]:
 
 
 def env_overrides(items: list[str]) -> dict:
-    """``["max_episode_seconds=400"]`` -> ``{"max_episode_seconds": 400}`` (values parsed as YAML)."""
+    """``["max_episode_seconds=400", "episodes.zeta_range=[2, 6]"]`` -> ``{"max_episode_seconds": 400, "episodes":
+    {"zeta_range": [2, 6]}}`` (values parsed as YAML; ``GROUP.FIELD`` sets one field of a config group)."""
     import yaml
 
-    overrides = {}
+    from sb3_plume.envs.config import CONFIG_KEYWORDS
+
+    overrides: dict = {}
     for item in items:
         key, sep, value = item.partition("=")
         if not sep or not key:
             raise ValueError(f"--env-kwarg {item!r} must be KEY=VALUE")
-        overrides[key] = yaml.safe_load(value)
+        group, dot, field = key.partition(".")
+        if dot and group not in CONFIG_KEYWORDS:
+            raise ValueError(f"--env-kwarg {item!r}: {group!r} is not a config group ({', '.join(CONFIG_KEYWORDS)})")
+        if dot:
+            overrides.setdefault(group, {})[field] = yaml.safe_load(value)
+        else:
+            overrides[key] = yaml.safe_load(value)
     return overrides
 
 

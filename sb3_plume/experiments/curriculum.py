@@ -46,7 +46,7 @@ from stable_baselines3.common.logger import configure
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
 from sb3_plume.envs.config import merge_env_kwargs
-from sb3_plume.envs.wrappers.stack import policy_stack, recorded_stack
+from sb3_plume.envs.wrappers.stack import model_stack, parse_wrapper_stack, policy_stack
 from sb3_plume.experiments.callbacks import (
     CurriculumStageCallback,
     EpisodeCheckpointCallback,
@@ -236,6 +236,7 @@ def train_stage(settings: TrainSettings, stage: int, hyperparams: dict[str, Any]
         "replay_buffer_from": state.get("replay_buffer_from"),
         "curriculum_options": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(options).items()},
         "env_kwargs": env_kwargs,
+        "env_wrapper": parse_wrapper_stack(env_wrapper),
     }
     write_json(summary_path, _json_safe(summary))
     write_json(folder / "episodes.json", _json_safe({"episodes": curriculum.episodes_log}))
@@ -300,10 +301,7 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
             # Name the cause: a 7-value observation is the wrapper ObservePosition's (e.g. rtd3_dagger_plume).
             raise ValueError(f"its observations have shape {observed.shape}, this config's env "
                              f"{model.observation_space.shape} (ObservePosition adds the robot's x, y)")
-        record = getattr(source_policy, "env_stack", None) if is_export else data.get("env_stack")
-        if record is None and not is_export and data.get("observation_env_kwargs") is not None:
-            record = {"observation_env_kwargs": data["observation_env_kwargs"]}
-        recorded = None if record is None else recorded_stack(record)
+        recorded = model_stack(source_policy if is_export else data)
         if observation is not None and recorded is not None and recorded != observation:
             raise ValueError(f"it was trained with {recorded}, this config gives {observation} (set that env_wrapper "
                              "and those env keywords in the config)")

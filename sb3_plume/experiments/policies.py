@@ -17,7 +17,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from sb3_plume import pretrained
-from sb3_plume.envs.wrappers.stack import recorded_stack
+from sb3_plume.envs.wrappers.stack import model_stack, recorded_stack
 from sb3_plume.navigators import NAVIGATOR_CLASSES, build_navigator
 from sb3_plume.navigators.base import sensed
 
@@ -76,10 +76,7 @@ class ModelPolicy:
         # The wrappers and env keywords a model was trained with, recorded with it (env_stack: the sb3_plume
         # training commands and weights-only exports keep it; models of earlier versions their
         # observation_env_kwargs); a model without a record reads the bare env.
-        record = getattr(model, "env_stack", None)
-        if record is None and getattr(model, "observation_env_kwargs", None) is not None:
-            record = {"observation_env_kwargs": model.observation_env_kwargs}
-        stack = recorded_stack(record or {})
+        stack = model_stack(model) or recorded_stack({})
         self.env_wrapper = stack["env_wrapper"]
         self.env_kwargs = dict(stack["env_kwargs"])
         # A model trained without the env's pre-search (zigzag_presearch False) searches for the plume itself.

@@ -21,7 +21,7 @@ from stable_baselines3.common.torch_layers import FlattenExtractor
 from stable_baselines3.td3.policies import TD3Policy
 from torch import nn
 
-from sb3_plume.envs.wrappers.stack import recorded_stack
+from sb3_plume.envs.wrappers.stack import model_stack, recorded_stack
 from sb3_plume.recurrent_td3.recurrent_policy import RecurrentTD3Policy
 
 FORMAT = "sb3_plume.exported_policy"
@@ -91,7 +91,7 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
         raise ValueError(f"Activation {activation} cannot be exported; use one of {sorted(ACTIVATIONS)}")
     # The wrapper stack and env keywords the policy was trained with, where the model recorded them: an agent
     # trained with, e.g., a log-scaled delta must see the same at test time.
-    recorded = getattr(model, "env_stack", None)
+    recorded = model_stack(model)
     manifest = {
         "format": FORMAT,
         "format_version": FORMAT_VERSION,
@@ -100,7 +100,7 @@ def export_policy(model: BaseAlgorithm | RecurrentTD3Policy, path: str | Path, e
         "observation_space": _box_to_json(policy.observation_space),
         "action_space": _box_to_json(policy.action_space),
         "env_id": env_id,
-        **(recorded_stack(recorded) if recorded is not None else {}),
+        **(recorded or {}),
         "versions": {
             "sb3_plume": sb3_plume.__version__,
             "stable_baselines3": stable_baselines3.__version__,

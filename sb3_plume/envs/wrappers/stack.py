@@ -161,3 +161,15 @@ def policy_stack(env_wrapper: Any, env_kwargs: dict[str, Any]) -> dict[str, Any]
     if sensor:
         kept["sensor"] = sensor
     return {"env_wrapper": wrappers, "env_kwargs": kept}
+
+
+def model_stack(source: Any) -> dict[str, Any] | None:
+    """What a model recorded (its ``env_stack``, or the ``observation_env_kwargs`` of earlier versions), as
+    ``{"env_wrapper": [...], "env_kwargs": {...}}``; ``source`` is the model (or policy) or a saved model's data
+    dict. None when it recorded nothing."""
+    get = source.get if isinstance(source, dict) else lambda key: getattr(source, key, None)
+    if get("env_stack") is not None:
+        return recorded_stack(get("env_stack"))
+    if get("observation_env_kwargs") is not None:
+        return stack_from_observation_env_kwargs(get("observation_env_kwargs"))
+    return None

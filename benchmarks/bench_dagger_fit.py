@@ -1,7 +1,7 @@
 """Time one DAgger fitting step (``fit_actor``) in fp32 and in bf16 autocast, on this machine's CPU.
 
 A script, not a test: ``python benchmarks/bench_dagger_fit.py``. One torch thread; the network of
-``zoo_configs/probes/rtd3_recipe_position_logdelta.yml`` (64 units, the shipped student's); batches of 32 random
+``zoo_configs/rtd3_dagger.yml`` (64 units, the shipped student's); batches of 32 random
 episodes of 300 steps (a DAgger round's typical padded length). The rows take turns, one block of steps each
 per round. ``autocast_dtype="auto"`` picks bf16 only where the CPU computes it natively (AMX or AVX-512-BF16):
 where torch emulates bf16 (e.g. an AVX2-only CPU) the bf16 row is several times slower than fp32, which is what
@@ -27,7 +27,7 @@ from sb3_plume.experiments.training import build_model, make_training_env, split
 from sb3_plume.imitation.dagger import RelabelledEpisode, fit_actor  # noqa: E402
 from sb3_plume.recurrent_td3.recurrent_td3 import native_bfloat16, resolve_autocast_dtype  # noqa: E402
 
-CONFIG = Path("zoo_configs/probes/rtd3_recipe_position_logdelta.yml")
+CONFIG = Path("zoo_configs/rtd3_dagger.yml")  # the DAgger student: position and log delta, 7 observation values
 
 
 def main() -> None:
@@ -37,7 +37,8 @@ def main() -> None:
     parser.add_argument("--no-write", action="store_true", help="print only")
     args = parser.parse_args()
     th.set_num_threads(1)
-    kwargs, env_kwargs, _ = split_hyperparams(load_hyperparams(CONFIG, "rtd3"))
+    hyperparams = load_hyperparams(CONFIG, "rtd3")
+    kwargs, env_kwargs, _ = split_hyperparams(hyperparams)
     rng = np.random.default_rng(0)
     episodes = [RelabelledEpisode(rng.normal(size=(301, 7)).astype(np.float32),
                                   rng.uniform(-1, 1, (300, 1)).astype(np.float32),
@@ -45,7 +46,7 @@ def main() -> None:
     models = {}
     for dtype in (None, "bfloat16"):
         models[dtype] = build_model("rtd3", {**kwargs, "autocast_dtype": dtype},
-                                    make_training_env(2.0, 0, env_kwargs, 1), 0)
+                                    make_training_env(2.0, 0, env_kwargs, 1, env_wrapper=hyperparams["env_wrapper"]), 0)
         fit_actor(models[dtype], episodes, 1, 32, rng)  # warm-up
     times: dict[str | None, list[float]] = {dtype: [] for dtype in models}
     load_before = os.getloadavg()[0]

@@ -38,15 +38,15 @@ def plot_trajectories(spec: PolicySpec, config: EvaluationConfig, out: str | Pat
         record = run_trial(env, policy, config, k, seed)
         records.append(record)
         ax = axes[k // cols][k % cols]
-        filaments, _ = env.task.sim.filaments(0)
+        filaments, _ = env.unwrapped.task.sim.filaments(0)
         ax.scatter(filaments[:, 0], filaments[:, 1], s=1, c="0.6", alpha=0.5, lw=0)
         path = np.asarray(record.trajectory)
-        pre = int(round(record.presearch_seconds / env.task.task.step_seconds))
+        pre = int(round(record.presearch_seconds / env.unwrapped.task_config.robot.step_seconds))
         ax.plot(path[: pre + 1, 0], path[: pre + 1, 1], "--", color="tab:blue", lw=1.0)
         ax.plot(path[pre:, 0], path[pre:, 1], color="tab:blue", lw=1.2)
         ax.plot(*record.start, "s", color="tab:green", ms=6)
         ax.plot(*record.source, "*", color="tab:red", ms=13)
-        style_area_axes(ax, env.task.plume_config)
+        style_area_axes(ax, env.unwrapped.plume_config)
         ax.set_title(f"{spec.method}, zeta={config.zeta:g}: {record.outcome} at {record.end_time:.0f} s", fontsize=9)
     for k in range(n, rows * cols):
         axes[k // cols][k % cols].axis("off")

@@ -75,9 +75,9 @@ def add_arguments(parser: argparse.ArgumentParser, defaults: dict[str, Any]) -> 
     parser.add_argument("--out", type=Path, required=True, help="run folder")
     parser.add_argument("--method", default=defaults["method"], choices=NAVIGATOR_METHODS, help="the teacher")
     parser.add_argument("--expert-kwargs", default=None, metavar="JSON",
-                        help="JSON object of the teacher's constructor arguments (angles in rad); unset: the recipe's "
-                             f"({defaults['expert_kwargs']}) for {defaults['method']} and the defaults of any other "
-                             "teacher")
+                        help="JSON object of the teacher's constructor arguments (angles in rad); with sb3_plume "
+                             f"dagger, None means {SHIPPED_TEACHER_KWARGS} for surge-cast and the defaults of any "
+                             "other teacher")
     parser.add_argument("--config", type=Path, default=defaults["config"],
                         help="rl-zoo3 style YAML of the student and its task (zoo_configs/... is also found in the "
                              "installed package)")

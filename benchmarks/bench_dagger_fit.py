@@ -37,7 +37,8 @@ def main() -> None:
     parser.add_argument("--no-write", action="store_true", help="print only")
     args = parser.parse_args()
     th.set_num_threads(1)
-    kwargs, env_kwargs, _ = split_hyperparams(load_hyperparams(CONFIG, "rtd3"))
+    hyperparams = load_hyperparams(CONFIG, "rtd3")
+    kwargs, env_kwargs, _ = split_hyperparams(hyperparams)
     rng = np.random.default_rng(0)
     episodes = [RelabelledEpisode(rng.normal(size=(301, 7)).astype(np.float32),
                                   rng.uniform(-1, 1, (300, 1)).astype(np.float32),
@@ -45,7 +46,7 @@ def main() -> None:
     models = {}
     for dtype in (None, "bfloat16"):
         models[dtype] = build_model("rtd3", {**kwargs, "autocast": dtype},
-                                    make_training_env(2.0, 0, env_kwargs, 1), 0)
+                                    make_training_env(2.0, 0, env_kwargs, 1, env_wrapper=hyperparams["env_wrapper"]), 0)
         fit_actor(models[dtype], episodes, 1, 32, rng)  # warm-up
     times: dict[str | None, list[float]] = {dtype: [] for dtype in models}
     load_before = os.getloadavg()[0]

@@ -2,16 +2,61 @@
 
 from __future__ import annotations
 
-import math
+import dataclasses
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from sb3_plume.envs.task import PlumeTask, TaskConfig
-from sb3_plume.envs.teacher_labels import TeacherLabels, residual_gates
+from sb3_plume.envs.config import (
+    REWARD_DETECTION,
+    EpisodeDistribution,
+    RobotConfig,
+    SensorConfig,
+    TaskConfig,
+    from_mapping,
+)
+from sb3_plume.envs.task import PlumeTask
 from sb3_plume.simulator import PlumeConfig
+
+#: Keywords of earlier versions and where each now lives (for the error that meets an old config).
+MOVED_KEYWORDS = {
+    **{name: "robot" for name in ("speed", "step_seconds", "max_turn", "success_radius")},
+    **{name: "sensor" for name in ("sensor_time_constant", "wind_noise_std", "wind_obs_max", "delta_max")},
+    **{name: "episodes" for name in ("start_margin", "min_start_distance", "downwind_start_probability",
+                                     "random_source", "source_margin", "zeta_range", "wind_angle_range",
+                                     "replay_zetas", "replay_zeta_probability", "skip_ended_presearch",
+                                     "end_diverged_episodes")},
+}
+#: Research aids of earlier versions that are wrappers now (sb3_plume.envs.wrappers).
+WRAPPER_KEYWORDS = {"observe_position": "ObservePosition", "delta_encoding": "LogDelta",
+                    "observe_wind_spread": "ObserveWindSpread", "residual_to": "ResidualControl",
+                    "residual_after_detection": "ResidualControl", "residual_wall_margin": "ResidualControl",
+                    "residual_delay": "ResidualControl", "distance_shaping": "DistanceShaping",
+                    "shaping_gamma": "DistanceShaping"}
+
+
+def unknown_keywords_message(unknown: dict[str, Any]) -> str:
+    """One line naming each unknown env keyword and, for one of an earlier version, where it lives now."""
+    hints = []
+    for name in sorted(unknown):
+        if name in MOVED_KEYWORDS:
+            hints.append(f"{name} (a field of {MOVED_KEYWORDS[name]}={{'{name}': ...}})")
+        elif name in WRAPPER_KEYWORDS:
+            hints.append(f"{name} (now the wrapper sb3_plume.envs.wrappers.{WRAPPER_KEYWORDS[name]})")
+        elif name == "teacher":
+            hints.append("teacher (removed: teacher labels are no longer part of the env)")
+        else:
+            hints.append(name)
+    return f"PlumeTrackingEnv got unknown keyword(s): {', '.join(hints)}"
+
+
+def observation_space(task: TaskConfig) -> spaces.Box:
+    """The space of eq. 2's observation (vx, vy, ux, uy, delta) under ``task``'s robot and sensor."""
+    v, w = task.robot.speed, task.sensor.wind_obs_max
+    return spaces.Box(low=np.array([-v, -v, -w, -w, 0.0], dtype=np.float32),
+                      high=np.array([v, v, w, w, 1.0], dtype=np.float32), dtype=np.float32)
 
 
 class PlumeTrackingEnv(gym.Env):
@@ -47,41 +92,35 @@ class PlumeTrackingEnv(gym.Env):
     | 1 | vy = v sin(psi) | -v | v | m/s |
     | 2 | ux, measured wind | -wind_obs_max | wind_obs_max | m/s |
     | 3 | uy, measured wind | -wind_obs_max | wind_obs_max | m/s |
-    | 4 | delta, time since the last detection / delta_max, 1 before any detection (see below) | 0 | 1 | - |
-    | 5 | only with ``observe_position=True``: (x - x_centre) / half the area's width | -1 | 1 | - |
-    | 6 | only with ``observe_position=True``: (y - y_centre) / half the area's height | -1 | 1 | - |
-    | next | only with ``observe_wind_spread=True``: spread of the recent wind direction (circular std) | 0 | pi | rad |
+    | 4 | delta, time since the last detection: min(delta, delta_max) / delta_max, 1 before any detection | 0 | 1 | - |
 
-    ``observe_position=True`` (not the paper: its robot has a positioning sensor that eq. 2 leaves out) makes
-    it ``Box((7,), float32)``. ``delta_encoding="log"`` (not the paper) reports delta as
-    log(1 + delta / 1 s) / log(1 + delta_max / 1 s), which resolves the first seconds after a loss.
-    ``observe_wind_spread=True`` (not the paper) appends one more component after those: how far the measured
-    wind direction has wandered over the last ~40 s (``TaskConfig.observe_wind_spread``), a cue to the plume's
-    width before any detection.
+    Other observations (not the paper) are wrappers of :mod:`sb3_plume.envs.wrappers`: ``ObservePosition`` (the
+    robot's position scaled to [-1, 1]), ``LogDelta`` (delta on a log scale), ``ObserveWindSpread`` (how far the
+    measured wind direction has wandered over ~40 s) and ``ResidualControl`` (the agent corrects a riding
+    navigator whose action ends the observation).
 
     ## Rewards
 
     The paper's eq. 4: +1 for a step that ends above the detection threshold, 0 below it, +100 when
     the source is found, -100 when the robot leaves the area or runs out of time. ``detection_reward``
-    changes the +1 (a training choice: the evaluation counts successes and search times only).
-    ``distance_shaping`` = k adds potential-based shaping, ``shaping_gamma`` * Phi(after) - Phi(before)
-    with Phi = -k * (distance to the source in m) and Phi = 0 at the end of an episode: a policy-invariant
-    dense reward for training (it sums to k * start distance over every episode).
+    changes the +1 (a training choice: the evaluation counts successes and search times only). The wrapper
+    ``DistanceShaping`` adds potential-based shaping for training.
 
     ## Starting State
 
-    A fresh plume: 10 s of wind spin-up and 100 s of release before the robot starts. The robot starts
-    at ``start`` (or uniformly at random, at least ``min_start_distance`` m from the source and
-    ``start_margin`` m inside the walls) with a uniformly random heading; ``reset(options=...)`` can fix
-    ``start``, ``source`` and ``heading`` for one episode. With ``random_source=True`` every reset without
-    a ``source`` option first draws the source uniformly, ``source_margin`` m inside the walls.
+    A fresh plume: 10 s of wind spin-up and 100 s of release before the robot starts. The robot starts at
+    ``start`` (or uniformly at random, at least ``min_start_distance`` m from the source and ``start_margin`` m
+    inside the walls, or downwind of it with ``downwind_start_probability``) with a uniformly random heading;
+    ``reset(options=...)`` can fix ``start``, ``source`` and ``heading`` for one episode.
+    :class:`~sb3_plume.envs.config.EpisodeDistribution` also draws the source (``random_source``), zeta
+    (``zeta_range``, ``replay_zetas``) and the wind direction (``wind_angle_range``) per episode.
 
     ## Episode End
 
     - Termination: the robot is within 3 m of the source (``info["is_success"] = True``), or it left the
       area.
     - Time limit ``max_episode_seconds`` (200 s in training, 400 s in the paper's tests): a terminal
-      failure with -100 when ``timeout_is_terminal`` (the paper), a truncation with -100 otherwise.
+      failure with -100 when ``timeout_is_terminal`` (the paper), a truncation with the usual reward otherwise.
 
     ## Arguments
 
@@ -97,54 +136,37 @@ class PlumeTrackingEnv(gym.Env):
 
     - ``zeta``: turbulence, 0 to 10 (see :class:`sb3_plume.simulator.PlumeConfig` for the calibrated
       mapping to boundary noise); ``mean_wind``: U0 (m/s); ``source``: (x, y) m
-    - ``start``: (x, y) m or None (random); ``max_episode_seconds``; ``threshold`` (molecules/cm^3)
-    - ``timeout_is_terminal``, ``zigzag_presearch``, ``delta_max``, ``wind_noise_std``,
-      ``sensor_time_constant``, ``detection_reward``, ``random_source`` and the rest of
-      :class:`sb3_plume.envs.task.TaskConfig`
+    - ``start``: (x, y) m or None (random; shorthand for ``episodes.start``); ``max_episode_seconds`` (s);
+      ``threshold`` (molecules/cm^3; shorthand for ``sensor.threshold``)
+    - ``timeout_is_terminal``, ``zigzag_presearch``, ``detection_reward``: see
+      :class:`sb3_plume.envs.config.TaskConfig`
+    - ``robot``: :class:`~sb3_plume.envs.config.RobotConfig` (speed, step, turn range, success radius);
+      ``sensor``: :class:`~sb3_plume.envs.config.SensorConfig` (threshold, filter, wind noise and clip, delta_max);
+      ``episodes``: :class:`~sb3_plume.envs.config.EpisodeDistribution`. Each also as a mapping of its fields
+      (YAML: ``episodes: {random_source: true}``)
     - ``plume_config``: a full :class:`PlumeConfig`; the keywords above override its fields
     - ``render_mode``: ``"rgb_array"`` or ``"human"``
-    - ``teacher``: ``{"method": "surge-cast", "kwargs": {...}}`` (any hand-coded navigator and its arguments)
-      labels every state with that navigator's action, for RL anchored to a teacher (see Info)
-    - ``residual_to``: ``{"method": "surge-cast", "kwargs": {...}}`` makes the agent a correction of that
-      navigator (residual policy learning, Silver et al. 2018): the navigator rides along, the env executes
-      clip(navigator's action + action, -1, 1), and the observation ends with the navigator's action (one more
-      component, in [-1, 1]), so an agent that outputs 0 is the navigator after the zigzag pre-search
-    - ``residual_after_detection``: with ``residual_to``, the agent's correction counts only once odour has been
-      detected in the episode; before that the navigator searches for the plume alone (the agent's action is
-      ignored), so RL changes the tracking and not the search that must find narrow and wide plumes alike
-    - ``residual_wall_margin``: with ``residual_to``, the agent's correction counts only farther than this (m) from
-      every wall; nearer, the navigator's own wall rules act alone (the agent's action is ignored), so a correction
-      cannot walk the robot out of the area where its navigator would turn back. 0 (default): everywhere
-    - ``residual_delay``: with ``residual_to``, the agent's correction counts only from this many seconds after the
-      start, or from the episode's first detection if that comes sooner; before, the navigator searches alone (its
-      first zigzag leg runs upwind, where the plume lies from a start downwind of the source). 0 (default): from
-      the start; longer than the episode: from the first detection only
 
     ## Info
 
     ``position`` (m), ``heading`` (rad), ``wind`` (measured, m/s), ``concentration`` (sensor reading,
     molecules/cm^3), ``detected``, ``time`` (s since the start, pre-search included),
     ``time_since_detection`` (s, inf before any), ``presearch_seconds``, ``distance_to_source`` (m),
-    ``source`` (m; for evaluation, not for navigators), ``zeta``, ``is_success``, ``presearch_skipped`` (episodes a
-    reset skipped because their pre-search had ended them, with ``skip_ended_presearch``), ``plume_diverged`` and
-    ``diverged_skipped`` (with ``end_diverged_episodes``: this step's plume diverged and the episode is truncated;
-    episodes the reset skipped because their plume diverged), and
-    ``privileged_state``: a float32 vector of what decides the return but is hidden from the observation, for an
-    asymmetric critic in training (never for a policy): the source relative to the robot, the robot's position,
-    the time left, zeta and the distance to the nearest wall, each dimensionless
-    (:data:`sb3_plume.envs.task.PRIVILEGED_STATE_NAMES` defines them); with ``teacher`` it ends with one more
-    component, ``teacher_action``: the env action a hand-coded navigator riding along would take here
-    (:mod:`sb3_plume.envs.teacher_labels`).
+    ``wall_distance`` (m to the nearest wall, negative outside), ``source`` (m; for evaluation and wrappers, not for
+    navigators), ``zeta``, ``is_success``, ``presearch_skipped`` (episodes a reset skipped because their pre-search
+    had ended them, with ``episodes.skip_ended_presearch``), ``plume_diverged`` and ``diverged_skipped`` (with
+    ``episodes.end_diverged_episodes``). The wrapper ``PrivilegedState`` adds ``privileged_state`` for an asymmetric
+    critic.
 
     ## Version History
 
     - v0: initial version (F02 model, coloured boundary noise with gain 0.2 zeta^1.5, threshold 100).
-      Later additions are opt-in keywords whose defaults keep v0's behaviour: ``detection_reward``
-      (default 1, the paper), ``random_source`` (default False), ``distance_shaping`` (default 0),
-      ``observe_position`` and ``observe_wind_spread`` (default False), ``delta_encoding`` (default ``"linear"``),
-      ``replay_zetas`` (default none), ``skip_ended_presearch`` and ``end_diverged_episodes`` (default False). With
-      ``timeout_is_terminal=False`` a timeout is a plain truncation (no -100), so that bootstrapping learners are
-      not charged twice.
+      Later additions keep v0's behaviour by default: ``detection_reward`` (default 1, the paper), the episode
+      distribution's random sources, zetas, wind angles and downwind starts, ``skip_ended_presearch`` and
+      ``end_diverged_episodes`` (default off). With ``timeout_is_terminal=False`` a timeout is a plain truncation
+      (no -100). Settings grouped into ``robot``, ``sensor`` and ``episodes``; the observation options, residual
+      control, the privileged state and distance shaping became wrappers (:mod:`sb3_plume.envs.wrappers`); the
+      teacher labels were removed.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
@@ -156,63 +178,39 @@ class PlumeTrackingEnv(gym.Env):
         source: tuple[float, float] = (20.0, 0.0),
         start: tuple[float, float] | None = None,
         max_episode_seconds: float = 200.0,
-        threshold: float = 100.0,
+        threshold: float | None = None,
         timeout_is_terminal: bool = True,
         zigzag_presearch: bool = True,
+        detection_reward: float = REWARD_DETECTION,
+        robot: RobotConfig | dict[str, Any] | None = None,
+        sensor: SensorConfig | dict[str, Any] | None = None,
+        episodes: EpisodeDistribution | dict[str, Any] | None = None,
         plume_config: PlumeConfig | None = None,
         render_mode: str | None = None,
-        teacher: dict[str, Any] | None = None,
-        residual_to: dict[str, Any] | None = None,
-        residual_after_detection: bool = False,
-        residual_wall_margin: float = 0.0,
-        residual_delay: float = 0.0,
-        **task_kwargs: Any,
+        **unknown: Any,
     ) -> None:
+        if unknown:
+            raise TypeError(unknown_keywords_message(unknown))
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode={render_mode!r} must be None or one of {self.metadata['render_modes']}")
         base = plume_config if plume_config is not None else PlumeConfig()
         plume = base.replace(zeta=float(zeta), mean_wind=tuple(map(float, mean_wind)),
                              source=tuple(map(float, source)))
-        unknown = set(task_kwargs) - set(TaskConfig.__dataclass_fields__)
-        if unknown:
-            raise TypeError(f"unknown keyword arguments {sorted(unknown)!r}")
-        task = TaskConfig(
-            start=None if start is None else (float(start[0]), float(start[1])),
-            max_episode_seconds=float(max_episode_seconds), threshold=float(threshold),
-            timeout_is_terminal=bool(timeout_is_terminal), zigzag_presearch=bool(zigzag_presearch), **task_kwargs,
+        sensor = from_mapping(SensorConfig, sensor, "sensor")
+        if threshold is not None:
+            sensor = dataclasses.replace(sensor, threshold=float(threshold))
+        episodes = from_mapping(EpisodeDistribution, episodes, "episodes")
+        if start is not None:
+            episodes = dataclasses.replace(episodes, start=(float(start[0]), float(start[1])))
+        self.task_config = TaskConfig(
+            robot=from_mapping(RobotConfig, robot, "robot"), sensor=sensor, episodes=episodes,
+            max_episode_seconds=float(max_episode_seconds), timeout_is_terminal=bool(timeout_is_terminal),
+            zigzag_presearch=bool(zigzag_presearch), detection_reward=float(detection_reward),
         )
-        self.task = PlumeTask(plume, task, n=1)
-        self.teacher = None if teacher is None else TeacherLabels(1, teacher, plume.x_range, plume.y_range)
-        self.residual_base = None if residual_to is None else TeacherLabels(1, residual_to, plume.x_range,
-                                                                             plume.y_range)
-        half_side = 0.5 * min(plume.x_range[1] - plume.x_range[0], plume.y_range[1] - plume.y_range[0])
-        if not (math.isfinite(residual_wall_margin) and 0.0 <= residual_wall_margin < half_side):
-            raise ValueError(f"residual_wall_margin={residual_wall_margin!r} must be in [0, {half_side:g}) m")
-        # A delay past the episode's end is allowed: a shorter evaluation of an agent trained with the delay (its
-        # manifest's keywords) then opens the gate at the first detection only.
-        if not (math.isfinite(residual_delay) and residual_delay >= 0.0):
-            raise ValueError(f"residual_delay={residual_delay!r} must be a finite number of seconds >= 0")
-        # Each gate says when the agent's correction counts, so without a navigator to correct it means nothing.
-        gates = {"residual_after_detection": residual_after_detection, "residual_wall_margin": residual_wall_margin,
-                 "residual_delay": residual_delay}
-        for name, value in gates.items():
-            if value and residual_to is None:
-                raise ValueError(f"{name}={value!r} needs residual_to (the navigator the agent corrects)")
-        self.residual_after_detection = bool(residual_after_detection)
-        self.residual_wall_margin = float(residual_wall_margin)
-        self.residual_delay = float(residual_delay)
-        self._base_action = np.zeros(1, dtype=np.float32)  # the navigator's action in the current state
+        self.plume_config = plume
+        self.task = PlumeTask(plume, self.task_config, n=1)
         self.render_mode = render_mode
-        v, w = task.speed, task.wind_obs_max
-        low, high = [-v, -v, -w, -w, 0.0], [v, v, w, w, 1.0]
-        if task.observe_position:
-            low, high = low + [-1.0, -1.0], high + [1.0, 1.0]
-        if task.observe_wind_spread:
-            low, high = low + [0.0], high + [math.pi]
-        if self.residual_base is not None:
-            low, high = low + [-1.0], high + [1.0]
-        self.observation_space = spaces.Box(low=np.array(low, dtype=np.float32), high=np.array(high, dtype=np.float32),
-                                            dtype=np.float32)
+        self.observation_space = observation_space(self.task_config)
         self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         self._ids = np.array([0])
         self._renderer = None
@@ -238,34 +236,20 @@ class PlumeTrackingEnv(gym.Env):
         self._episode_started = True
         if self.render_mode == "human":
             self.render()
-        info = self._info(found=False)
-        if self.residual_base is not None:
-            self._base_action = self.residual_base.begin(0, info)
-        return self._obs(), info if self.teacher is None else self.teacher.start(0, info)
+        return self._obs(), self._info(found=False)
 
     def step(self, action):
         if not self._episode_started:
             raise RuntimeError("call reset() before step()")
-        action = np.asarray(action, dtype=np.float32)
-        if self.residual_base is not None:
-            gate = residual_gates(self.task, self._ids, self.residual_after_detection, self.residual_wall_margin,
-                                  self.residual_delay)
-            action = np.clip(gate * action.reshape(1) + self._base_action, -1.0, 1.0)
-        reward, terminated, truncated, found = self.task.step(action, self._ids)
+        reward, terminated, truncated, found = self.task.step(np.asarray(action, dtype=np.float32), self._ids)
         if terminated[0] or truncated[0]:
             self._episode_started = False
         if self.render_mode == "human":
             self.render()
-        info = self._info(bool(found[0]))
-        if self.residual_base is not None:
-            self._base_action = self.residual_base.action(0, info)
-        if self.teacher is not None:
-            info = self.teacher.label(0, info)
-        return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), info
+        return self._obs(), float(reward[0]), bool(terminated[0]), bool(truncated[0]), self._info(bool(found[0]))
 
     def _obs(self) -> np.ndarray:
-        obs = self.task.observation(self._ids)[0]
-        return obs if self.residual_base is None else np.concatenate([obs, self._base_action])
+        return self.task.observation(self._ids)[0]
 
     def _info(self, found: bool) -> dict[str, Any]:
         info = self.task.info(0)

@@ -21,7 +21,7 @@ TINY_RTD3 = {"buffer_size": 20_000, "batch_size": 4, "n_envs": 1, "train_freq": 
 
 
 def config(folder: Path, curriculum: dict | None = None, **overrides) -> Path:
-    data = yaml.safe_load((CONFIG_DIR / "rtd3_asymmetric_position.yml").read_text())
+    data = yaml.safe_load((CONFIG_DIR / "rtd3.yml").read_text())
     data[PLUME_TRACKING_ID].update(TINY_RTD3, **overrides)
     data[PLUME_TRACKING_ID].pop("curriculum", None)
     if curriculum is not None:

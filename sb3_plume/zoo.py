@@ -66,11 +66,15 @@ def _sample(trial, n_actions: int, n_envs: int, additional_args: dict, space: di
 
 
 def _drop_train_only_keys() -> None:
-    """Make rl-zoo3 ignore the config keys only ``sb3_plume train`` reads (``curriculum``):
-    rl-zoo3 would pass them to the algorithm's constructor (idempotent)."""
+    """Make rl-zoo3 read a config as ``sb3_plume train`` does: the configs a section extends (``defaults:``) below it,
+    and without the keys only ``sb3_plume train`` reads (``curriculum``), which rl-zoo3 would pass to the algorithm's
+    constructor (idempotent)."""
+    from collections import OrderedDict
+    from pathlib import Path
+
     import rl_zoo3.exp_manager as exp_manager
 
-    from sb3_plume.experiments.settings import TRAIN_ONLY_KEYS
+    from sb3_plume.experiments.settings import DEFAULTS_KEY, TRAIN_ONLY_KEYS, resolve_defaults
 
     manager = exp_manager.ExperimentManager
     if getattr(manager.read_hyperparameters, "_sb3_plume", False):
@@ -79,6 +83,10 @@ def _drop_train_only_keys() -> None:
 
     def read_hyperparameters(self):
         hyperparams, saved = original(self)
+        if DEFAULTS_KEY in hyperparams:
+            # The section as rl-zoo3 read it (command-line overrides included) on top of the configs it extends.
+            hyperparams = resolve_defaults(hyperparams, Path(self.config), self.env_name.gym_id)
+            saved = OrderedDict((key, hyperparams[key]) for key in sorted(hyperparams))
         # rl-zoo3 turns env_wrapper into a wrapper of single envs; the batched env gets the vector twins from this.
         self._sb3_plume_env_wrapper = hyperparams.get("env_wrapper")
         return {k: v for k, v in hyperparams.items() if k not in TRAIN_ONLY_KEYS}, saved

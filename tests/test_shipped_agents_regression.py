@@ -10,11 +10,10 @@ where the CPU is the one that measured its reference, and a binomial bound elsew
   be a plausible draw of the recorded success rate (two-sided binomial tail >= ``ALPHA``); times are not checked.
   Ten trials catch only a collapse that way (an agent that finds the source in most trials finding none): on
   another CPU, run the slow version.
-- slow (``-m slow``): all 100 trials against the published rows of ``results/tables.json`` (the README's numbers).
-  Rows measured on an AMD EPYC (``PUBLISHED_ON``; results/tables_notes.md) must come out exactly (successes, mean
-  and std search time) on an AMD EPYC: the rows the AVX2-only EPYC measured are reproduced bit for bit on the
-  AVX-512-BF16 EPYC that measured agent_trials_before.json. Other rows, or other CPUs: successes within the binomial
-  bound and the mean search time within ``TIME_ERRORS`` combined standard errors. The agent that is in no Table
+- slow (``-m slow``): all 100 trials against the published rows of ``results/tables.json`` (the README's numbers),
+  all measured by one command on ``TABLES_CPU`` (results/tables_notes.md). On that CPU each must come out exactly
+  (successes, mean and std search time); on other CPUs the successes within the binomial bound and the mean search
+  time within ``TIME_ERRORS`` combined standard errors. The agent that is in no Table
   (``rtd3_dagger_plume_zeta2to5``) is held to agent_trials_before.json's 100 trials by the same rule as the default.
 
 A deliberate change of an agent or of the env re-measures agent_trials_before.json (scripts/agent_trials.py).
@@ -39,12 +38,12 @@ TABLE_SEED = 1
 #: The method that loads each shipped agent.
 METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_residual_plume": "rtd3", "rtd3_dagger_plume": "dagger",
              "rtd3_dagger_plume_zeta2to5": "dagger", "rdpg_plume": "rdpg", "td3_plume": "td3"}
-#: Each agent's row in results/tables.json (its name in the Markdown table) and the CPU that measured it
-#: (results/tables_notes.md: the last command's rows on the AVX2-only AMD EPYC, the kept rows on the Intel Xeon).
-PUBLISHED_ON = {"rtd3_plume": ("Recurrent TD3", "AMD EPYC"),
-                "rtd3_residual_plume": (pretrained.LABELS["rtd3_residual_plume"], "AMD EPYC"),
-                "rtd3_dagger_plume": ("LSTM actor, DAgger from surge-cast (no RL)", "Intel Xeon"),
-                "rdpg_plume": ("RDPG", "Intel Xeon"), "td3_plume": ("TD3", "Intel Xeon")}
+#: Each agent's row in results/tables.json (its name in the Markdown table).
+PUBLISHED_ROW = {"rtd3_plume": "Recurrent TD3", "rtd3_residual_plume": pretrained.LABELS["rtd3_residual_plume"],
+                 "rtd3_dagger_plume": "LSTM actor, DAgger from surge-cast (no RL)", "rdpg_plume": "RDPG",
+                 "td3_plume": "TD3"}
+#: The CPU that measured every row of results/tables.json, as cpu_name() spells it (results/tables_notes.md).
+TABLES_CPU = "AMD EPYC (avx512_bf16)"
 #: Two-sided binomial tail below which a success count is not a draw of the reference rate.
 ALPHA = 1e-3
 #: Combined standard errors within which a mean search time measured on another CPU must fall.
@@ -138,16 +137,16 @@ def published_rows() -> dict[tuple[str, float], EvaluationResult]:
 @pytest.mark.parametrize(("name", "zeta"), CELLS)
 def test_shipped_agent_reproduces_its_published_row(name, zeta):
     result = run_agent(name, zeta, 100)
-    if name not in PUBLISHED_ON:  # in no Table: its 100 recorded trials
+    if name not in PUBLISHED_ROW:  # in no Table: its 100 recorded trials
         assert_as_recorded(result, name, zeta)
         return
-    row_name, measured_on = PUBLISHED_ON[name]
+    row_name = PUBLISHED_ROW[name]
     row = published_rows()[(row_name, zeta)]
     assert (row.seed, row.episodes) == (TABLE_SEED, 100)
     got = (result.successes, result.mean_search_time, result.std_search_time)
-    if measured_on in cpu_name():
+    if cpu_name() == TABLES_CPU:
         assert got == pytest.approx((row.successes, row.mean_search_time, row.std_search_time), abs=1e-9), \
-            f"{name} at zeta {zeta:g} on {cpu_name()}: {got}, published {row_name!r} row measured on {measured_on}"
+            f"{name} at zeta {zeta:g} on {cpu_name()}: {got}, published {row_name!r} row measured on {TABLES_CPU}"
         return
     assert_plausible_count(result.successes, 100, row.successes, 100, f"{name} at zeta {zeta:g} on {cpu_name()}")
     error = math.hypot(result.std_search_time / math.sqrt(result.successes),

@@ -70,7 +70,7 @@ def test_keep_carries_earlier_rows_with_their_command_and_refuses_another_protoc
     assert "The row Surge-cast is new." in text and "--extra 'Two seeds=rtd3" in text  # the earlier command
     kept = next(r for r in json.loads(js.read_text())["runs"] if r.get("label") == "Two seeds")
     assert "--extra 'Two seeds=rtd3" in kept["kept_from"] and len(kept["seeds"]) == 2
-    for bad, message in (([*base[:-4], "--episodes", "3", "--workers", "1"], "has trial seed 0 and 2 trials"),
+    for bad, message in (([*base[:-4], "--episodes", "3", "--workers", "1"], "has trial seed 1 and 2 trials"),
                          ([*base[:-2], "--workers", "1"], None)):
         if message is None:
             first_js.write_text("{}")

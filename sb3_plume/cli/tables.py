@@ -37,7 +37,7 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
                              "mean ± std and 95%% bootstrap interval over seeds, then one row per seed")
     parser.add_argument("--zetas", nargs="+", type=float, default=[2.0, 5.0], help="turbulence values")
     parser.add_argument("--episodes", type=int, default=100, help="trials per method and zeta (paper: 100)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the trials")
+    parser.add_argument("--seed", type=int, default=1, help="seed of the trials (1: the published Tables')")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     parser.add_argument("--keep", metavar="JSON", action="append", default=[],
                         help="keep the rows of an earlier tables JSON (same --seed and --episodes) that this run "

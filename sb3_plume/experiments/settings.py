@@ -252,12 +252,39 @@ def accepted_keys(algo: str) -> set[str]:
 EXPONENT_NUMBER = re.compile(r"[+-]?\d+(\.\d*)?[eE][+-]?\d+")
 
 
-def load_hyperparams(path: Path | str, algo: str, env_id: str = PLUME_TRACKING_ID) -> dict[str, Any]:
-    """Read the hyperparameters of ``env_id`` from an rl-zoo3 YAML file and check every key.
+#: The key of a config section that names the config it extends, a file beside it (``defaults: rtd3_recipe.yml``):
+#: that file's section for the same env is the base, and this section's keys override it (``env_kwargs`` and its
+#: config groups merge key by key, every other value, lists and ``curriculum`` included, is replaced whole).
+DEFAULTS_KEY = "defaults"
 
-    Raises ``FileNotFoundError`` for a missing file and ``ValueError`` naming an unknown env id or key
-    together with the accepted ones.
-    """
+
+def merge_sections(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
+    """A config section ``override`` on top of ``base`` (see :data:`DEFAULTS_KEY`)."""
+    from sb3_plume.envs.config import merge_env_kwargs
+
+    merged = {**base, **override}
+    if isinstance(base.get("env_kwargs"), dict) and isinstance(override.get("env_kwargs"), dict):
+        merged["env_kwargs"] = merge_env_kwargs(base["env_kwargs"], override["env_kwargs"])
+    return merged
+
+
+def resolve_defaults(section: dict[str, Any], path: Path | str, env_id: str,
+                     chain: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """``section`` (of the config file ``path``) on top of the configs its :data:`DEFAULTS_KEY` chain names."""
+    path = Path(path).resolve()
+    section = dict(section)
+    base_name = section.pop(DEFAULTS_KEY, None)
+    if base_name is None:
+        return section
+    base_path = (path.parent / str(base_name)).resolve()
+    if base_path in (*chain, path):
+        names = " -> ".join(p.name for p in (*chain, path, base_path))
+        raise ValueError(f"{path}: {DEFAULTS_KEY}: {base_name!r} makes a cycle ({names})")
+    return merge_sections(read_section(base_path, env_id, (*chain, path)), section)
+
+
+def read_section(path: Path | str, env_id: str, chain: tuple[Path, ...] = ()) -> dict[str, Any]:
+    """The hyperparameters of ``env_id`` in the rl-zoo3 YAML file ``path``, its ``defaults`` resolved."""
     path = Path(path)
     if not path.is_file():
         raise FileNotFoundError(f"config file {str(path)!r} not found")
@@ -265,7 +292,20 @@ def load_hyperparams(path: Path | str, algo: str, env_id: str = PLUME_TRACKING_I
     if not isinstance(data, dict) or env_id not in data:
         found = sorted(data) if isinstance(data, dict) else type(data).__name__
         raise ValueError(f"{path}: no section for env {env_id!r} (found: {found}); rl-zoo3 files are keyed by env id")
-    hyperparams = dict(data[env_id] or {})
+    section = data[env_id] or {}
+    if not isinstance(section, dict):
+        raise ValueError(f"{path}: the section of {env_id!r} must be a mapping of hyperparameters")
+    return resolve_defaults(section, path, env_id, chain)
+
+
+def load_hyperparams(path: Path | str, algo: str, env_id: str = PLUME_TRACKING_ID) -> dict[str, Any]:
+    """Read the hyperparameters of ``env_id`` from an rl-zoo3 YAML file and check every key.
+
+    A section may extend another config (:data:`DEFAULTS_KEY`). Raises ``FileNotFoundError`` for a missing file and
+    ``ValueError`` naming an unknown env id or key together with the accepted ones.
+    """
+    path = Path(path)
+    hyperparams = read_section(path, env_id)
     accepted = accepted_keys(algo)
     for key in hyperparams:
         if key not in accepted:

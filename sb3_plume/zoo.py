@@ -18,6 +18,7 @@ rl-zoo3 reads its run folders with an unsafe YAML loader: never load run folders
 from __future__ import annotations
 
 import sys
+from pathlib import Path
 
 from sb3_plume.envs import PLUME_TRACKING_ID
 from sb3_plume.experiments.settings import CONFIG_DIR
@@ -151,6 +152,34 @@ def zoo_arguments(command: str, args: list[str]) -> list[str]:
     return args
 
 
+def _option(args: list[str], *flags: str) -> str | None:
+    """The value of the last of ``flags`` in ``args`` (``--flag VALUE`` or ``--flag=VALUE``), or None."""
+    value = None
+    for i, arg in enumerate(args):
+        for flag in flags:
+            if arg == flag and i + 1 < len(args):
+                value = args[i + 1]
+            elif arg.startswith(flag + "="):
+                value = arg.split("=", 1)[1]
+    return value
+
+
+def missing_section(args: list[str]) -> str | None:
+    """Why rl-zoo3 would fail to find the env's hyperparameters in the config it reads, in one line (None: it finds
+    them). rl-zoo3 itself raises a traceback deep inside its experiment manager."""
+    import yaml
+
+    config, env_id = _option(args, "--conf-file", "-conf", "--conf"), _option(args, "--env")
+    algo = _option(args, "--algo") or "ppo"
+    if config is None or env_id is None or not config.endswith((".yml", ".yaml")) or not Path(config).is_file():
+        return None
+    sections = yaml.safe_load(Path(config).read_text()) or {}
+    if env_id in sections or "default" in sections:
+        return None
+    return (f"{config} has no hyperparameters for {algo} on {env_id} (it has: {', '.join(sorted(sections))}); "
+            f"add a section '{env_id}:' to it, or pass a config that has one with -conf FILE")
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] not in COMMANDS:
@@ -162,8 +191,13 @@ def main(argv: list[str] | None = None) -> int:
     except ImportError as exc:
         raise ValueError("rl-zoo3 is not installed: pip install 'sb3_plume[zoo]'") from exc
     register_algorithms()
+    args = zoo_arguments(command, rest)
+    problem = missing_section(args) if command == "train" else None
+    if problem is not None:
+        print(f"error: {problem}", file=sys.stderr)
+        return 2
     saved = sys.argv
-    sys.argv = [f"rl_zoo3 {command}", *zoo_arguments(command, rest)]
+    sys.argv = [f"rl_zoo3 {command}", *args]
     try:
         if command == "train":
             from rl_zoo3.train import train

@@ -15,31 +15,16 @@ from __future__ import annotations
 import argparse
 import hashlib
 import json
-import platform
 import sys
 from pathlib import Path
 
 from sb3_plume.experiments.evaluation import EvaluationConfig, evaluate
 from sb3_plume.experiments.policies import PolicySpec
+from sb3_plume.experiments.provenance import cpu_name
 
 #: The method that loads each shipped agent.
 METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_residual_plume": "rtd3", "rtd3_dagger_plume": "dagger",
              "rtd3_dagger_plume_zeta2to5": "dagger", "rdpg_plume": "rdpg", "td3_plume": "td3"}
-
-
-def cpu_name() -> str:
-    """The CPU's model name and its bf16 support, as the trajectories depend on both."""
-    model, flags = platform.processor() or "unknown CPU", set()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-            elif line.startswith("flags"):
-                flags = set(line.split(":", 1)[1].split())
-    except OSError:
-        pass
-    native = [flag for flag in ("amx_bf16", "avx512_bf16") if flag in flags]
-    return f"{model} ({', '.join(native) or 'no native bf16'})"
 
 
 def trial_records(name: str, zeta: float, episodes: int, seed: int, workers: int) -> list[dict]:

@@ -30,6 +30,7 @@ import pytest
 from sb3_plume import pretrained
 from sb3_plume.experiments.evaluation import EvaluationConfig, EvaluationResult, evaluate
 from sb3_plume.experiments.policies import PolicySpec
+from sb3_plume.experiments.provenance import cpu_name
 
 RESULTS = Path(__file__).resolve().parent.parent / "results"
 RECORD = json.loads((RESULTS / "agent_trials_before.json").read_text())
@@ -42,29 +43,14 @@ METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_residual_plume": "rtd3", "rtd3_dagger_p
 PUBLISHED_ROW = {"rtd3_plume": "Recurrent TD3", "rtd3_residual_plume": pretrained.LABELS["rtd3_residual_plume"],
                  "rtd3_dagger_plume": "LSTM actor, DAgger from surge-cast (no RL)", "rdpg_plume": "RDPG",
                  "td3_plume": "TD3"}
-#: The CPU that measured every row of results/tables.json, as cpu_name() spells it (results/tables_notes.md).
-TABLES_CPU = "AMD EPYC (avx512_bf16)"
+#: The CPU that measured every row of results/tables.json (its ``cpu``, as cpu_name() spells it).
+TABLES_CPU = json.loads((RESULTS / "tables.json").read_text())["cpu"]
 #: Two-sided binomial tail below which a success count is not a draw of the reference rate.
 ALPHA = 1e-3
 #: Combined standard errors within which a mean search time measured on another CPU must fall.
 TIME_ERRORS = 3.0
 FAST_TRIALS = 10
 CELLS = [(name, zeta) for name in sorted(METHOD_OF) for zeta in (2.0, 5.0)]
-
-
-def cpu_name() -> str:
-    """The CPU's model name and native bf16 flags, as scripts/agent_trials.py records them."""
-    model, flags = "unknown CPU", set()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-            elif line.startswith("flags"):
-                flags = set(line.split(":", 1)[1].split())
-    except OSError:
-        pass
-    native = [flag for flag in ("amx_bf16", "avx512_bf16") if flag in flags]
-    return f"{model} ({', '.join(native) or 'no native bf16'})"
 
 
 def binomial_tails(successes: int, trials: int, rate: float) -> tuple[float, float]:

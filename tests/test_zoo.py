@@ -82,3 +82,21 @@ def test_zoo_optimizes_rtd3_into_a_journal(tmp_path: Path) -> None:
     storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
     trials = optuna.load_study(study_name="rtd3_zoo", storage=storage).trials
     assert len(trials) == 2 and "sequence_length" in trials[0].params
+
+
+def test_an_env_missing_from_the_config_is_one_line_naming_the_env_the_file_and_the_flag(tmp_path: Path) -> None:
+    cmd = [sys.executable, "-m", "sb3_plume.zoo", "train", "--algo", "rtd3", "--env", "PendulumNoVel-v1", "-n", "10",
+           "-f", str(tmp_path / "logs")]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert done.returncode == 2 and "Traceback" not in done.stderr
+    line = done.stderr.strip()
+    assert "\n" not in line and "PendulumNoVel-v1" in line and "rtd3.yml" in line and "-conf FILE" in line
+
+
+def test_a_config_that_extends_another_trains_through_rl_zoo3(tmp_path: Path) -> None:
+    """rl-zoo3 reads a section's defaults: as sb3_plume train does (the residual recipe extends the end-to-end one)."""
+    from sb3_plume.experiments.settings import CONFIG_DIR
+
+    zoo(tmp_path, "--algo", "rtd3", "--conf-file", str(CONFIG_DIR / "rtd3_residual.yml"), *TINY)
+    saved = next((tmp_path / "logs" / "rtd3").glob("*/*/config.yml")).read_text()
+    assert "monte_carlo_weight" in saved and "critic_warmup_steps" in saved and "defaults" not in saved

@@ -1,7 +1,8 @@
-"""README text of a shipped agent: the command that trained it, how each stage or round went, its Table results.
+"""Where a result comes from: the machine that measured it, and the README text of a shipped agent (the command that
+trained it, how each stage or round went, its Table results).
 
-Read by ``sb3_plume export``; the curriculum's command is rebuilt from a run's ``run.json``, DAgger's is the one
-``sb3_plume dagger`` recorded in ``dagger.json`` with every option spelled out.
+Read by ``sb3_plume export`` and ``sb3_plume tables``; the curriculum's command is rebuilt from a run's ``run.json``,
+DAgger's is the one ``sb3_plume dagger`` recorded in ``dagger.json`` with every option spelled out.
 """
 
 from __future__ import annotations
@@ -11,6 +12,21 @@ import shlex
 from pathlib import Path
 from typing import Any
 
+
+def cpu_name() -> str:
+    """The CPU's model name and its native bf16 support, e.g. ``"AMD EPYC (avx512_bf16)"``: trajectories depend on a
+    CPU's fp32 kernels, so a trial's outcome is reproduced exactly only on the CPU that recorded it."""
+    model, flags = "unknown CPU", set()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+            elif line.startswith("flags"):
+                flags = set(line.split(":", 1)[1].split())
+    except OSError:
+        pass
+    native = [flag for flag in ("amx_bf16", "avx512_bf16") if flag in flags]
+    return f"{model} ({', '.join(native) or 'no native bf16'})"
 
 def train_command(settings: dict[str, Any]) -> str:
     """The ``sb3_plume train`` command of a run's recorded settings (``run.json``'s ``settings``)."""

@@ -398,4 +398,7 @@ def write_tables(runs: list[TableRun], markdown_path: Path, json_path: Path | No
             if run.result is not None:
                 entry.update(_result_entry(run.result, models[0]))
             data.append(entry)
-        json_path.write_text(compact_json({"command": command, "runs": data}) + "\n")
+        from sb3_plume.experiments.provenance import cpu_name
+
+        # The CPU of the rows this run evaluated (kept rows name the command that measured them).
+        json_path.write_text(compact_json({"command": command, "cpu": cpu_name(), "runs": data}) + "\n")

@@ -1,5 +1,5 @@
-"""Reset seeds of episodes: one independent stream per (run seed, env index, episode), shared by RL training,
-demonstrations and DAgger so that each job can be replayed bit for bit."""
+"""Reset seeds of episodes: one independent stream per (run seed, env index, episode), shared by RL training and
+DAgger so that each job can be replayed bit for bit."""
 
 from __future__ import annotations
 

@@ -11,7 +11,6 @@ from sb3_plume.envs import PlumeTrackingEnv
 from sb3_plume.envs.wrappers import ObservePosition, ResidualControl, apply_wrappers
 from sb3_plume.experiments.evaluation import EvaluationConfig, make_env, run_trial
 from sb3_plume.experiments.policies import ModelPolicy, NavigatorPolicy, build_navigator
-from sb3_plume.experiments.training import split_hyperparams
 from sb3_plume.recurrent_td3 import RecurrentTD3
 
 th.set_num_threads(1)
@@ -67,18 +66,6 @@ def test_a_bad_navigator_in_a_stack_names_the_wrapper_and_its_option():
     with pytest.raises(ValueError, match=r"^env_wrapper sb3_plume.envs.wrappers.ResidualControl: navigator="
                                          r"\{'method': 'nope'\}: unknown navigator 'nope'"):
         apply_wrappers(PlumeTrackingEnv(), [{W + "ResidualControl": {"navigator": {"method": "nope"}}}])
-
-
-def test_mirroring_a_residual_agent_must_reflect_its_navigators_action():
-    config = {"policy": "MlpLstmPolicy", "env_kwargs": ENV_KWARGS,
-              "env_wrapper": [W + "ObservePosition", {W + "ResidualControl": {"navigator": BASE}}],
-              "replay_buffer_kwargs": {"mirror_observation": [1, -1, 1, -1, 1, 1, -1, 1], "mirror_action": [-1]}}
-    with pytest.raises(ValueError, match=r"mirror_observation=\[1, -1, 1, -1, 1, 1, -1, 1\] with ResidualControl: "
-                                         r"its last 1 sign\(s\) are the navigator's action's and must equal"):
-        split_hyperparams(config)
-    config["replay_buffer_kwargs"]["mirror_observation"][-1] = -1
-    kwargs, _, _ = split_hyperparams(config)
-    assert kwargs["replay_buffer_kwargs"]["mirror_observation"][-1] == -1
 
 
 class AfterPresearch(NavigatorPolicy):

@@ -52,8 +52,7 @@ sb3_plume/PlumeTracking-v0:
 # shipped: the recipe of pretrained:rtd3_dagger_plume: surge-cast with walls, overshoot casts, a first cast leaning
 # 29 deg upwind and up to 8 casts as the teacher; this file's student and task; 8 rounds of 600 rollouts of 400 s
 # with a random source and zeta drawn from [2, 7]; 2000 fitting steps a round; the last 30 steps of rollouts that
-# left the area weighted 10 times. earlier_experiments: the defaults of scripts/dagger_navigator.py, which the
-# recorded commands of the imitation experiments rely on.
+# left the area weighted 10 times.
 dagger:
   shipped:
     method: surge-cast
@@ -66,16 +65,4 @@ dagger:
     episodes: 600
     steps: 2000
     exit_weight: 10.0
-    exit_window: 30
-  earlier_experiments:
-    method: surge-cast
-    expert_kwargs: null        # the navigator's own defaults
-    config: zoo_configs/rtd3_recipe.yml
-    zeta_range: [2.0, 5.0]
-    random_source: false
-    max_episode_seconds: null  # the config's time limit
-    iterations: 6
-    episodes: 200
-    steps: 1000
-    exit_weight: 1.0
     exit_window: 30

@@ -18,8 +18,8 @@ OUT/model.zip, OUT/round<i>.zip after every round and OUT/dagger.json (settings,
 command with every option spelled out). ``--exit-weight W`` weights the last ``--exit-window`` steps of every
 rollout that left the area W times (:func:`~sb3_plume.imitation.dagger.exit_reweight`). Evaluate with
 ``sb3_plume evaluate --method dagger --model OUT/model.zip``; export weights-only with ``sb3_plume export``.
-``research/scripts/dagger_navigator.py`` is the same job with the defaults of the earlier imitation experiments (every
-recorded command of ``research/records/imitation`` still means what it meant).
+The earlier imitation experiments ran the same job through ``research/scripts/dagger_navigator.py`` with defaults of
+their own (research/README.md says at which commit their recorded commands rerun).
 """
 
 from __future__ import annotations
@@ -34,8 +34,7 @@ from typing import Any
 
 from sb3_plume.experiments.settings import CONFIG_DIR
 
-#: The file whose ``dagger:`` section holds the recipes: ``shipped`` (the defaults of ``sb3_plume dagger``) and
-#: ``earlier_experiments`` (those of ``scripts/dagger_navigator.py``).
+#: The file whose ``dagger:`` section holds the recipe ``shipped``: the defaults of ``sb3_plume dagger``.
 RECIPE_FILE = CONFIG_DIR / "rtd3_dagger.yml"
 RECIPE_KEYS = ("method", "expert_kwargs", "config", "zeta_range", "random_source", "max_episode_seconds",
                "iterations", "episodes", "steps", "exit_weight", "exit_window")
@@ -64,12 +63,10 @@ def load_recipe(name: str, path: Path = RECIPE_FILE) -> dict[str, Any]:
 SHIPPED_RECIPE = load_recipe("shipped")
 #: Its teacher's arguments (``--expert-kwargs '{}'`` for surge-cast's spec defaults).
 SHIPPED_TEACHER_KWARGS: str = SHIPPED_RECIPE["expert_kwargs"]
-#: The defaults of ``research/scripts/dagger_navigator.py``, which the earlier experiments' recorded commands rely on.
-PROBE_DEFAULTS = load_recipe("earlier_experiments")
 
 
 def add_arguments(parser: argparse.ArgumentParser, defaults: dict[str, Any]) -> None:
-    """The job's options; ``defaults`` is :data:`SHIPPED_RECIPE` or :data:`PROBE_DEFAULTS`."""
+    """The job's options, with a recipe's values (:data:`SHIPPED_RECIPE`) as their defaults."""
     from sb3_plume.experiments.policies import NAVIGATOR_METHODS
 
     parser.add_argument("--out", type=Path, required=True, help="run folder")
@@ -89,8 +86,7 @@ def add_arguments(parser: argparse.ArgumentParser, defaults: dict[str, Any]) -> 
     parser.add_argument("--wind-angle-range", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
                         help="turn the mean wind by an angle drawn per episode (degrees)")
     parser.add_argument("--max-episode-seconds", type=float, default=defaults["max_episode_seconds"], metavar="S",
-                        help="time limit of the rollouts in s (research/scripts/dagger_navigator.py leaves it unset: "
-                             "the config's)")
+                        help="time limit of the rollouts in s (unset: the config's)")
     parser.add_argument("--iterations", type=int, default=defaults["iterations"], help="DAgger rounds after round 0")
     parser.add_argument("--episodes", type=int, default=defaults["episodes"], help="rollouts per round")
     parser.add_argument("--steps", type=int, default=defaults["steps"], help="fitting steps per round")

@@ -83,7 +83,7 @@ class PlumeTask:
                 self.diverged_skipped[i] += 1
                 if self.diverged_skipped[i] >= MAX_SKIPPED_EPISODES:
                     raise PlumeInstabilityError(f"{MAX_SKIPPED_EPISODES} plumes in a row diverged (zeta="
-                                                f"{self.sim.configs[i].zeta!r}); lower zeta or zeta_range")
+                                                f"{self.sim.configs[i].zeta!r}); lower zeta or episodes.zeta_range")
                 continue
             if not (self.task.episodes.skip_ended_presearch and self.presearch_ended(i)):
                 return

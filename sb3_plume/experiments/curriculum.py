@@ -17,7 +17,7 @@ replay buffer across stages (``stage<k>/replay_buffer.pkl``), warm up with the l
 earlier stages' zetas. Step and episode counters continue, so TensorBoard curves of the stages line up one
 after another. ``init_from`` (``--init-from``) replaces the previous stage's model
 for the first stage of a call with any saved weights: fine-tuning a trained or shipped agent on other
-conditions (for example the randomized ``zeta_range`` / ``wind_angle_range`` env keywords).
+conditions (for example the randomized ``episodes.zeta_range`` / ``episodes.wind_angle_range`` fields).
 
 Resuming (``resume=True``) continues a stage from its last checkpoint. With one env and an off-policy
 algorithm it reproduces the uninterrupted run exactly (weights, replay buffer and episode records;
@@ -286,9 +286,10 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
             data, weights, _ = load_from_zip_file(path, device=device)
             observed = data.get("observation_space")
         if observed is not None and observed.shape != model.observation_space.shape:
-            # Name the cause: a 7-value observation is the wrapper ObservePosition's (e.g. rtd3_dagger_plume).
+            # Name the cause: the wrappers the source recorded make its observation (e.g. ObservePosition's x, y).
+            stack = model_stack(source_policy if is_export else data)
             raise ValueError(f"its observations have shape {observed.shape}, this config's env "
-                             f"{model.observation_space.shape} (ObservePosition adds the robot's x, y)")
+                             f"{model.observation_space.shape} (it was trained with {stack}; set the same env_wrapper)")
         recorded = model_stack(source_policy if is_export else data)
         if observation is not None and recorded is not None and recorded != observation:
             raise ValueError(f"it was trained with {recorded}, this config gives {observation} (set that env_wrapper "

@@ -217,7 +217,7 @@ def stage_zeta_message(zeta: Any) -> str:
     valid = isinstance(zeta, int | float) and not isinstance(zeta, bool) and 0.0 <= zeta <= ZETA_MAX
     bad = "" if valid else f"not a turbulence in [0, {ZETA_MAX:g}], and "
     return (f"env keyword zeta={zeta!r} (--env-kwarg): {bad}the curriculum stage sets zeta ({stages}); choose "
-            f"the stage with --stage, or draw zeta per episode with --env-kwarg zeta_range=[LOW,HIGH] "
+            f"the stage with --stage, or draw zeta per episode with --env-kwarg episodes.zeta_range=[LOW,HIGH] "
             f"(0 <= LOW <= HIGH <= {ZETA_MAX:g})")
 
 

@@ -143,7 +143,6 @@ def split_hyperparams(hyperparams: dict[str, Any], n_actions: int = 1) -> tuple[
             raise ValueError(f"unknown noise_type {noise_type!r}; accepted: normal, ornstein-uhlenbeck")
     wrappers = wrapper_names(parse_wrapper_stack(hp.get("env_wrapper")))
     check_privileged_state(kwargs.get("policy_kwargs") or {}, wrappers)
-    check_residual_mirror(kwargs, wrappers)
     return kwargs, env_kwargs, n_envs
 
 
@@ -159,21 +158,6 @@ def check_privileged_state(policy_kwargs: dict[str, Any], wrappers: list[str]) -
         raise ValueError(f"env_wrapper lists sb3_plume.envs.wrappers.PrivilegedState ({PRIVILEGED_STATE_DIM} "
                          f"values), but policy_kwargs privileged_state_dim={dim}: set it to {PRIVILEGED_STATE_DIM} "
                          "or drop the wrapper")
-
-
-def check_residual_mirror(kwargs: dict[str, Any], wrappers: list[str]) -> None:
-    """Mirror augmentation of a residual agent must reflect the navigator's action that ends its observation.
-
-    The buffer checks the number of signs only; the last observation component is then the navigator's action, which
-    the reflection turns as it turns the agent's own action, so its sign must be the action's.
-    """
-    buffer_kwargs = kwargs.get("replay_buffer_kwargs") or {}
-    observation, action = buffer_kwargs.get("mirror_observation"), buffer_kwargs.get("mirror_action")
-    if "ResidualControl" not in wrappers or observation is None or action is None:
-        return
-    if list(observation[-len(action):]) != list(action):
-        raise ValueError(f"mirror_observation={list(observation)!r} with ResidualControl: its last {len(action)} "
-                         f"sign(s) are the navigator's action's and must equal mirror_action={list(action)!r}")
 
 
 def build_model(algo: str, kwargs: dict[str, Any], env: VecEnv, seed: int, device: str = "cpu",

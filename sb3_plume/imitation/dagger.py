@@ -36,7 +36,7 @@ from sb3_plume.experiments.evaluation import presearch_outcome
 from sb3_plume.seeding import episode_seed
 from sb3_plume.simulator import PlumeInstabilityError
 
-#: Env index of the DAgger rollouts' reset seeds (training envs use 0 … n_envs - 1, demonstrations 1000).
+#: Env index of the DAgger rollouts' reset seeds (training envs use 0 … n_envs - 1).
 DAGGER_ENV_INDEX = 2000
 
 
@@ -143,8 +143,8 @@ def _relabelled_episode(env, policy, expert, seed: int, expert_probability: floa
     observations, actions, labels = [obs], [], []
     # A pre-search that ended the trial (it reached the source, or ran out of time, mostly before any
     # detection) leaves the agent nothing to do: the evaluation scores the trial at reset, so the rollout ends
-    # there too, with no steps to learn from (it used to go on, labelled by a teacher that had never tracked:
-    # states the agent never meets in a trial).
+    # there too, with no steps to learn from (going on would label states the agent never meets in a trial, by a
+    # teacher that has never tracked).
     presearch = presearch_outcome(env, info)
     terminated = truncated = presearch is not None
     while not (terminated or truncated):

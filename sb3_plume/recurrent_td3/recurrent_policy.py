@@ -45,7 +45,7 @@ class RecurrentTD3Policy(BasePolicy):
     :param critic_memory: ``False`` (with ``privileged_state_dim``): critics without a history RNN, MLPs of
         (o_t, s_t, a_t), the cheaper asymmetric variant
     :param zero_initial_action: Start the actor's output layer at zero, so that its first actions are 0: a
-        residual agent (the env's ``residual_to``) then starts as its base navigator (residual policy learning)
+        residual agent (the ``ResidualControl`` wrapper) then starts as its base navigator (residual policy learning)
     :param actor_lr_scale: The actor's learning rate is the algorithm's times this, in (0, 10] (1: the critics'):
         below 1 to fine-tune a pretrained actor (e.g. a residual one) while its critics catch up
     :param max_grad_norm: Clip the gradient norm of actor and critics to this value before each optimizer step

@@ -81,8 +81,9 @@ class RecurrentTD3(RecurrentCollection, TD3):
         replayed episode from step t, where it ended in a terminal state (``targets.py``); needs unnormalised
         rewards. 0: TD targets only
     :param critic_warmup_steps: The model's first this many updates train the critics only (actor and its target
-        frozen), so a fresh critic's noisy gradient cannot undo a pretrained actor; counted over the model's life
-        (``_n_updates``), so later curriculum stages are not warmed up again
+        frozen), so a fresh critic's noisy gradient cannot undo a pretrained actor; counted by the model's
+        ``_n_updates``, which a new model starts at 0: every curriculum stage and every ``--init-from`` call of
+        ``sb3_plume train`` builds one, and warms its critics up again
     :param stats_window_size: Window size for the rollout logging, in episodes
     :param tensorboard_log: The log location for TensorBoard (if None, no logging)
     :param policy_kwargs: Additional arguments to be passed to the policy on creation (e.g.
@@ -197,8 +198,8 @@ class RecurrentTD3(RecurrentCollection, TD3):
         self.critic_warmup_steps = int(self.critic_warmup_steps)
         # The buffer replays what the algorithm trains on: windows, privileged states, returns for the targets.
         if self.sequence_length is not None or self.burn_in:
-            self.replay_buffer_kwargs = {"sequence_length": self.sequence_length, "burn_in": self.burn_in,
-                                         **self.replay_buffer_kwargs}
+            self.replay_buffer_kwargs = {**self.replay_buffer_kwargs, "sequence_length": self.sequence_length,
+                                         "burn_in": self.burn_in}
         if self.privileged_state_dim:
             self.replay_buffer_kwargs = {**self.replay_buffer_kwargs, "privileged_state_dim": self.privileged_state_dim}
         if self.monte_carlo_weight > 0:

@@ -14,7 +14,6 @@ from sb3_plume.envs.wrappers.log_delta import LogDelta, VecLogDelta
 from sb3_plume.envs.wrappers.position import ObservePosition, VecObservePosition
 from sb3_plume.envs.wrappers.privileged import (
     PRIVILEGED_STATE_DIM,
-    PRIVILEGED_STATE_MIRROR,
     PRIVILEGED_STATE_NAMES,
     PrivilegedState,
     VecPrivilegedState,
@@ -25,7 +24,7 @@ from sb3_plume.envs.wrappers.stack import apply_wrappers, parse_wrapper_stack, r
 from sb3_plume.envs.wrappers.wind_spread import ObserveWindSpread, VecObserveWindSpread
 
 __all__ = [
-    "PRIVILEGED_STATE_DIM", "PRIVILEGED_STATE_MIRROR", "PRIVILEGED_STATE_NAMES", "DistanceShaping", "LogDelta",
+    "PRIVILEGED_STATE_DIM", "PRIVILEGED_STATE_NAMES", "DistanceShaping", "LogDelta",
     "ObservePosition", "ObserveWindSpread", "PrivilegedState", "ResidualControl", "VecDistanceShaping",
     "VecLogDelta", "VecObservePosition", "VecObserveWindSpread", "VecPrivilegedState", "VecResidualControl",
     "apply_wrappers", "parse_wrapper_stack", "recorded_stack",

@@ -16,6 +16,7 @@ import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvObs, VecEnvStepReturn, VecEnvWrapper
 
 from sb3_plume.envs.wrappers.base import column, plume_env
+from sb3_plume.envs.wrappers.position import scaled_position
 from sb3_plume.simulator.config import ZETA_MAX
 
 #: Components of ``info["privileged_state"]``, all dimensionless: source_dx, source_dy: source minus robot position
@@ -24,8 +25,6 @@ from sb3_plume.simulator.config import ZETA_MAX
 #: included); zeta: the plume's turbulence over ZETA_MAX; wall_distance: distance to the nearest wall over half the
 #: area's shorter side, in [0, 1].
 PRIVILEGED_STATE_NAMES = ("source_dx", "source_dy", "x", "y", "time_left", "zeta", "wall_distance")
-#: Sign of each component under the reflection y -> -y (for mirror augmentation of replayed sequences).
-PRIVILEGED_STATE_MIRROR = (1.0, -1.0, 1.0, -1.0, 1.0, 1.0, 1.0)
 #: Its size, the ``privileged_state_dim`` of a policy that reads it.
 PRIVILEGED_STATE_DIM = len(PRIVILEGED_STATE_NAMES)
 
@@ -40,9 +39,8 @@ def privileged_states(infos: Sequence[dict[str, Any]], x_range: tuple[float, flo
     position, source = np.stack([i["position"] for i in infos]), np.stack([i["source"] for i in infos])
     x, y = position[:, 0], position[:, 1]
     wall = column(infos, "wall_distance") / min(half_w, half_h)
-    return np.stack([(source[:, 0] - x) / half_w, (source[:, 1] - y) / half_h,
-                     np.clip((x - 0.5 * (x0 + x1)) / half_w, -1.0, 1.0),
-                     np.clip((y - 0.5 * (y0 + y1)) / half_h, -1.0, 1.0),
+    scaled = scaled_position(position, x_range, y_range)
+    return np.stack([(source[:, 0] - x) / half_w, (source[:, 1] - y) / half_h, scaled[:, 0], scaled[:, 1],
                      np.clip((time_limit - column(infos, "time")) / time_limit, 0.0, 1.0),
                      column(infos, "zeta") / ZETA_MAX, np.clip(wall, 0.0, 1.0)], axis=1).astype(np.float32)
 

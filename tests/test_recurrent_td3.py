@@ -194,3 +194,14 @@ def test_progress_bar_and_tensorboard(tmp_path):
     model = make_model(tensorboard_log=str(tmp_path))
     model.learn(40, progress_bar=True)
     assert any(tmp_path.rglob("events.out.tfevents*"))
+
+
+def test_a_float16_model_loads_on_a_cpu_to_act_and_refuses_only_to_train_there(tmp_path):
+    """fp16 autocast needs CUDA to train, but a model trained with it must load anywhere for evaluation."""
+    model = make_model(autocast="float16", learning_starts=10)
+    model.save(tmp_path / "fp16.zip")
+    loaded = RecurrentTD3.load(tmp_path / "fp16.zip", device="cpu")
+    action, _ = loaded.predict(np.zeros(loaded.observation_space.shape, dtype=np.float32), episode_start=[True])
+    assert action.shape == loaded.action_space.shape
+    with pytest.raises(ValueError, match="autocast='float16' needs a CUDA device to train"):
+        model.learn(60)

@@ -161,7 +161,6 @@ def test_gradient_steps_per_episode_sets_the_update_ratio():
     (dict(autocast="fp8"), r"autocast='fp8' must be one of \[None, 'bfloat16', 'float16', 'auto', 'bfloat16\+heads'"),
     (dict(autocast="+heads"), "autocast='\\+heads' must be one of"),
     (dict(autocast=True), "autocast=True must be one of"),
-    (dict(autocast="float16"), "needs a CUDA device"),
     (dict(gradient_steps_per_episode=-1.0), "gradient_steps_per_episode=-1.0"),
     (dict(sequence_length=0), "sequence_length=0"),
 ])
@@ -217,7 +216,7 @@ def test_auto_autocast_is_bf16_only_where_native_and_is_decided_again_after_load
     monkeypatch.setattr(module, "native_bfloat16", lambda device: native)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        make_model(autocast="bfloat16")
+        make_model(autocast="bfloat16").precision.check_device()  # before the first update, not when loaded
     emulated = [w for w in caught if "no native bf16" in str(w.message)]
     assert bool(emulated) is (not native)
     with pytest.raises(ValueError, match=r"autocast='bf16' must be one of \[None, 'bfloat16', 'float16', 'auto"):

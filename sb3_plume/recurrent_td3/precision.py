@@ -66,19 +66,29 @@ class UpdatePrecision:
     """
 
     def __init__(self, autocast: str | None, device: th.device | str):
+        self.autocast = autocast
         self.dtype_name, self.autocast_heads = parse_autocast(autocast)
         self.device = th.device(device)
-        if self.dtype_name == "float16" and self.device.type != "cuda":
-            raise ValueError(f"autocast={autocast!r} needs a CUDA device (device={self.device}); use 'bfloat16' on CPU")
-        if self.dtype_name == "bfloat16" and not native_bfloat16(self.device):
-            warnings.warn(f"autocast={autocast!r} on {self.device}, which has no native bf16 (a CPU without AMX or "
-                          "AVX-512-BF16, or a GPU without bf16): torch emulates it and updates run several times "
-                          "slower than fp32; use autocast='auto' or None", UserWarning, stacklevel=3)
+        self._device_checked = False
         # "auto" is resolved on the machine that builds the model, so a loaded model decides afresh.
         resolved = resolve_autocast_dtype(self.dtype_name, self.device)
         self.dtype = None if resolved is None else AUTOCAST_DTYPES[resolved]
         # fp16 gradients underflow without loss scaling; bf16 has fp32's range and needs none.
         self.grad_scaler = th.amp.GradScaler("cuda") if self.dtype_name == "float16" else None
+
+    def check_device(self) -> None:
+        """Before the first update (not at construction, so that a model trained elsewhere loads anywhere to act):
+        fp16 needs CUDA, and bf16 where the device emulates it is slower than fp32."""
+        if self._device_checked:
+            return
+        if self.dtype_name == "float16" and self.device.type != "cuda":
+            raise ValueError(f"autocast={self.autocast!r} needs a CUDA device to train (device={self.device}); use "
+                             "'bfloat16' or 'auto' on CPU")
+        if self.dtype_name == "bfloat16" and not native_bfloat16(self.device):
+            warnings.warn(f"autocast={self.autocast!r} on {self.device}, which has no native bf16 (a CPU without AMX "
+                          "or AVX-512-BF16, or a GPU without bf16): torch emulates it and updates run several times "
+                          "slower than fp32; use autocast='auto' or None", UserWarning, stacklevel=3)
+        self._device_checked = True
 
     def rnn(self) -> contextlib.AbstractContextManager:
         """Autocast for the recurrent passes, or nothing."""

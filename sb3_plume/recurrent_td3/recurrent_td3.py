@@ -277,6 +277,7 @@ class RecurrentTD3(RecurrentCollection, TD3):
         gradient_steps = self._n_gradient_steps(gradient_steps)
         if gradient_steps == 0:
             return
+        self.precision.check_device()
         self.policy.set_training_mode(True)
         self._update_learning_rate([self.actor.optimizer, self.critic.optimizer])
         precision, fp32 = self.precision, self.precision.fp32_memory

@@ -30,6 +30,8 @@ STACKS = {
     "residual": ([{W + "ResidualControl": {"navigator": NAVIGATOR, "wall_margin": 6, "delay": 20}}],
                  {"zigzag_presearch": False}),
     "privileged": ([W + "PrivilegedState"], {}),
+    "wind_frame": ([{W + "LogDelta": {"delta_max": 400}}, W + "WindFrameObservation", W + "PrivilegedState"],
+                   {"zeta": 5.0, "mean_wind": (0.0, -1.0), "episodes": {"random_source": True}}),
     "shaping": ([{W + "DistanceShaping": {"k": 0.2, "gamma": 0.99}}], {"timeout_is_terminal": False}),
     "residual_agent": ([W + "ObservePosition", W + "ObserveWindSpread", {W + "LogDelta": {"delta_max": 400}},
                         {W + "ResidualControl": {"navigator": NAVIGATOR, "after_detection": True}},

@@ -20,6 +20,7 @@ TWINS = {
     "ObservePosition": "VecObservePosition",
     "LogDelta": "VecLogDelta",
     "ObserveWindSpread": "VecObserveWindSpread",
+    "WindFrameObservation": "VecWindFrameObservation",
     "ResidualControl": "VecResidualControl",
     "PrivilegedState": "VecPrivilegedState",
     "DistanceShaping": "VecDistanceShaping",
@@ -141,7 +142,7 @@ def recorded_stack(record: dict[str, Any]) -> dict[str, Any]:
 
 #: Wrappers that change what the policy observes or what its action means: they travel with a trained agent. The
 #: others (privileged state, shaping) only change what a learner is given in training.
-POLICY_WRAPPERS = ("ObservePosition", "LogDelta", "ObserveWindSpread", "ResidualControl")
+POLICY_WRAPPERS = ("ObservePosition", "LogDelta", "ObserveWindSpread", "WindFrameObservation", "ResidualControl")
 #: Sensor fields that change what an observation means.
 POLICY_SENSOR_FIELDS = ("delta_max", "wind_obs_max")
 

@@ -35,6 +35,10 @@ class ValidationProtocol:
     def cells(self) -> list[tuple[float, float]]:
         return [(zeta, angle) for angle in self.wind_angles for zeta in self.zetas]
 
+    def cell_seed(self, zeta: float, angle: float) -> int:
+        """The trial seed of a cell: the same for every cell here (each cell meets the same starts and sources)."""
+        return self.seed
+
     def describe(self) -> str:
         start = "Random start downwind of the source (within 45 deg of the mean wind)" if self.downwind_starts \
             else "Random start"
@@ -73,23 +77,27 @@ def policy_spec(method: str, model: str) -> PolicySpec:
     return spec
 
 
-def validate_model(method: str, model: str, protocol: ValidationProtocol, workers: int | None = None
-                   ) -> dict[str, dict[str, Any]]:
-    """Per-cell successes, trials, mean search time and diverged plumes of one model (or navigator arguments)."""
+def validate_model(method: str, model: str, protocol: ValidationProtocol, workers: int | None = None,
+                   positions: bool = False) -> dict[str, dict[str, Any]]:
+    """Per-cell successes, trials, mean search time and diverged plumes of one model (or navigator arguments);
+    with ``positions`` also each trial's start and source (m), which show that two methods met the same trials."""
     spec = policy_spec(method, model)
     cells = {}
     for zeta, angle in protocol.cells():
         wind = (math.cos(math.radians(angle)), math.sin(math.radians(angle)))
         config = EvaluationConfig(episodes=protocol.episodes, zeta=zeta, start=None, source=protocol.source,
                                   downwind_start=protocol.downwind_starts,
-                                  seed=protocol.seed, first_trial=protocol.first_trial, mean_wind=wind,
-                                  workers=workers, progress=False,
-                                  keep_trajectories=False)
+                                  seed=protocol.cell_seed(zeta, angle), first_trial=protocol.first_trial,
+                                  mean_wind=wind, workers=workers, progress=False, keep_trajectories=False)
         result = evaluate(spec, config, method=method)
         cells[cell_name(zeta, angle)] = {"successes": result.successes, "episodes": result.episodes,
                                          "mean_search_time": result.mean_search_time, "diverged": result.diverged,
                                          # per trial, in trial-seed order: what paired comparisons resample
                                          "outcomes": [int(trial.success) for trial in result.trials]}
+        if positions:
+            cells[cell_name(zeta, angle)].update(starts=[list(t.start) for t in result.trials],
+                                                 sources=[list(t.source) for t in result.trials],
+                                                 wall_seconds=result.wall_seconds)
     return cells
 
 

@@ -43,6 +43,9 @@ def add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
                              "of the Table start's kind; with --random-source the source is drawn with it)")
     parser.add_argument("--mean-wind", type=float, nargs=2, default=TABLE_MEAN_WIND, metavar=("UX", "UY"),
                         help="mean wind U0 in m/s (default 1 0)")
+    parser.add_argument("--wind-turn", type=float, nargs=2, default=None, metavar=("SECONDS", "DEGREES"),
+                        help="turn the mean wind by DEGREES (counter-clockwise) at SECONDS of each trial (default: a "
+                             "steady wind)")
     parser.add_argument("--max-steps", type=float, default=TABLE_SECONDS, metavar="S",
                         help="time limit per trial in 1-s steps (default 400)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the run (default 0)")
@@ -82,6 +85,15 @@ def protocol_from_args(args: argparse.Namespace, **overrides) -> tuple[PolicySpe
         start=None if args.random_start or args.downwind_start else tuple(args.start),
         source=None if args.random_source else tuple(args.source), downwind_start=args.downwind_start,
     )
+    if args.wind_turn is not None:
+        from sb3_plume.envs.config import EpisodeDistribution
+        from sb3_plume.simulator import PlumeConfig
+
+        try:
+            EpisodeDistribution(wind_turn=tuple(args.wind_turn)).validate(PlumeConfig())
+        except ValueError as exc:
+            raise ValueError(f"--wind-turn {' '.join(f'{v:g}' for v in args.wind_turn)}: {exc}") from exc
+        settings["env_kwargs"] = {"episodes": {"wind_turn": tuple(args.wind_turn)}}
     settings.update(overrides)
     config = EvaluationConfig(**settings)
     config.validate()

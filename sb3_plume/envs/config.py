@@ -116,6 +116,10 @@ class EpisodeDistribution:
         [low, high] at every reset (domain randomization for training; it overrides ``set_zeta``)
     :param wind_angle_range: None (the configured mean wind), or (low, high) in degrees: at every reset turn the
         mean wind U0 by an angle drawn uniformly in [low, high] (counter-clockwise positive), keeping its speed
+    :param wind_turn: None (a steady mean wind), or (seconds, degrees): the episode's mean wind turns by ``degrees``
+        (counter-clockwise positive, keeping its speed) once the robot's clock, which starts at 0 with the robot and
+        runs through the pre-search, reaches ``seconds``, as plumetracknets' switch-once wind. The boundary of the
+        wind field turns at once; the interior follows by advection and diffusion
     :param replay_zetas: turbulences of earlier curriculum stages; with probability ``replay_zeta_probability`` a
         reset draws its zeta uniformly among them instead of the configured one. Empty: always the configured zeta
     :param replay_zeta_probability: that probability, in [0, 1]
@@ -136,6 +140,7 @@ class EpisodeDistribution:
     source_margin: float = 5.0
     zeta_range: tuple[float, float] | None = None
     wind_angle_range: tuple[float, float] | None = None
+    wind_turn: tuple[float, float] | None = None
     replay_zetas: tuple[float, ...] = ()
     replay_zeta_probability: float = 0.0
     skip_ended_presearch: bool = False
@@ -143,7 +148,7 @@ class EpisodeDistribution:
 
     def __post_init__(self) -> None:
         # YAML and the command line give lists; keep the frozen config hashable and printable as tuples.
-        for name in ("start", "zeta_range", "wind_angle_range", "replay_zetas"):
+        for name in ("start", "zeta_range", "wind_angle_range", "wind_turn", "replay_zetas"):
             value = getattr(self, name)
             if value is not None and not isinstance(value, tuple):
                 object.__setattr__(self, name, tuple(float(v) for v in value))
@@ -156,6 +161,11 @@ class EpisodeDistribution:
             if value is not None and (len(value) != 2 or value[0] > value[1]
                                       or not all(math.isfinite(v) and low <= v <= high for v in value)):
                 raise ValueError(f"{name}={value!r} must be None or (low, high) with {low} <= low <= high <= {high}")
+        if self.wind_turn is not None and (
+                len(self.wind_turn) != 2 or not all(math.isfinite(v) for v in self.wind_turn)
+                or not 0.0 < self.wind_turn[0] <= 1e6 or not -180.0 <= self.wind_turn[1] <= 180.0):
+            raise ValueError(f"wind_turn={self.wind_turn!r} must be None or (seconds, degrees) with 0 < seconds <= "
+                             "1000000 and -180 <= degrees <= 180")
         if self.zeta_range is not None:
             plume.replace(zeta=float(self.zeta_range[1]))  # the wind scheme stays stable at the largest zeta
         if not all(math.isfinite(z) and 0.0 <= z <= ZETA_MAX for z in self.replay_zetas):

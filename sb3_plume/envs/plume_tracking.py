@@ -26,7 +26,7 @@ MOVED_KEYWORDS = {
     **{name: "sensor" for name in ("sensor_time_constant", "wind_noise_std", "wind_obs_max", "delta_max")},
     **{name: "episodes" for name in ("start_margin", "min_start_distance", "downwind_start_probability",
                                      "random_source", "source_margin", "zeta_range", "wind_angle_range",
-                                     "replay_zetas", "replay_zeta_probability", "skip_ended_presearch",
+                                     "wind_turn", "replay_zetas", "replay_zeta_probability", "skip_ended_presearch",
                                      "end_diverged_episodes")},
 }
 #: Research aids of earlier versions that are wrappers now (sb3_plume.envs.wrappers).
@@ -113,7 +113,8 @@ class PlumeTrackingEnv(gym.Env):
     inside the walls, or downwind of it with ``downwind_start_probability``) with a uniformly random heading;
     ``reset(options=...)`` can fix ``start``, ``source`` and ``heading`` for one episode.
     :class:`~sb3_plume.envs.config.EpisodeDistribution` also draws the source (``random_source``), zeta
-    (``zeta_range``, ``replay_zetas``) and the wind direction (``wind_angle_range``) per episode.
+    (``zeta_range``, ``replay_zetas``) and the wind direction (``wind_angle_range``) per episode, and can turn the wind
+    once during it (``wind_turn``).
 
     ## Episode End
 
@@ -162,7 +163,7 @@ class PlumeTrackingEnv(gym.Env):
 
     - v0: initial version (F02 model, coloured boundary noise with gain 0.2 zeta^1.5, threshold 100).
       Later additions keep v0's behaviour by default: ``detection_reward`` (default 1, the paper), the episode
-      distribution's random sources, zetas, wind angles and downwind starts, ``skip_ended_presearch`` and
+      distribution's random sources, zetas, wind angles, wind turns and downwind starts, ``skip_ended_presearch`` and
       ``end_diverged_episodes`` (default off). With ``timeout_is_terminal=False`` a timeout is a plain truncation
       (no -100). Settings grouped into ``robot``, ``sensor`` and ``episodes``; the observation options, residual
       control, the privileged state and distance shaping became wrappers (:mod:`sb3_plume.envs.wrappers`); the

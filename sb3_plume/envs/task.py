@@ -24,6 +24,12 @@ MAX_SKIPPED_EPISODES = 1000
 START_TRIES = 1000
 
 
+def turned(wind, degrees: float) -> tuple[float, float]:
+    """``wind`` (m/s) turned counter-clockwise by ``degrees``."""
+    c, s = math.cos(math.radians(degrees)), math.sin(math.radians(degrees))
+    return c * wind[0] - s * wind[1], s * wind[0] + c * wind[1]
+
+
 class PlumeTask:
     """``n`` robots searching ``n`` independent plumes.
 
@@ -164,10 +170,10 @@ class PlumeTask:
             zeta = float(rng.choice(task.episodes.replay_zetas)) if replay else float(self.stage_zeta[i])
             self.sim.configure([i], zeta=zeta)
         if task.episodes.wind_angle_range is not None:
-            angle = math.radians(rng.uniform(*task.episodes.wind_angle_range))
-            ux, uy = self.plume_config.mean_wind
-            c, s = math.cos(angle), math.sin(angle)
-            self.sim.configure([i], mean_wind=(c * ux - s * uy, s * ux + c * uy))
+            angle = rng.uniform(*task.episodes.wind_angle_range)
+            self.sim.configure([i], mean_wind=turned(self.plume_config.mean_wind, angle))
+        elif task.episodes.wind_turn is not None:
+            self.sim.configure([i], mean_wind=self.plume_config.mean_wind)  # the last episode's wind had turned
 
     def _random_source(self, rng: np.random.Generator) -> tuple[float, float]:
         (x0, x1), (y0, y1), m = self.plume_config.x_range, self.plume_config.y_range, self.task.episodes.source_margin
@@ -261,11 +267,20 @@ class PlumeTask:
                 raise
             self.diverged[ids[self.sim.unstable(ids)]] = True
         self.time[ids] += task.robot.step_seconds
+        if task.episodes.wind_turn is not None:
+            self._turn_wind(ids)
         for i in ids:
             self.trajectories[i].append((float(self.x[i]), float(self.y[i])))
         # A diverged plume's wind and odour are meaningless (NaN or tens of m/s): such a robot keeps its last
         # readings, so the observation that ends its episode stays finite for the learner's bootstrap.
         self._sense(ids[~self.diverged[ids]])
+
+    def _turn_wind(self, ids: np.ndarray) -> None:
+        """Turn the mean wind of the robots of ``ids`` whose clock has just reached the turn (``wind_turn``)."""
+        seconds, degrees = self.task.episodes.wind_turn
+        step = self.task.robot.step_seconds
+        for i in ids[(self.time[ids] >= seconds - 1e-9) & (self.time[ids] - step < seconds - 1e-9)]:
+            self.sim.configure([i], mean_wind=turned(self.sim.mean_wind[i], degrees))
 
     def _sense(self, ids: np.ndarray) -> None:
         task = self.task

@@ -1,4 +1,4 @@
-# The issue-12 lead: rtd3_fast.yml with 4 learning steps per episode and no gradient clipping.
+# The speed lead of 2026-12 (more updates per episode): rtd3_fast.yml with 4 learning steps per episode and no gradient clipping.
 # Recurrent TD3 (Algorithm 1 of the paper) on the plume-tracking env, in rl-zoo3's format.
 # Read by `sb3_plume train --algo rtd3` (the curriculum) and by `python -m sb3_plume.zoo train --algo rtd3`
 # (one run at the zeta of env_kwargs). Units: one agent step = 1 s (the paper's T = 200 s is 200 steps).
@@ -22,7 +22,7 @@ sb3_plume/PlumeTracking-v0:
   gamma: 0.9                   # the paper
   tau: 0.01                    # the paper's rho = 0.99 read as polyak averaging: theta' <- 0.99 theta' + 0.01 theta
   train_freq: [1, "episode"]   # one learning step after each collected episode (Algorithm 1)
-  gradient_steps: 4             # the issue-12 lead: four learning steps per episode
+  gradient_steps: 4             # four learning steps per episode
   reuse_critic_memory: true   # the actor loss reuses Q1's memory from the critic pass (one RNN pass fewer)
   max_grad_norm: null          # no clipping (the critic norm is ~1e3: clipping at 10 rescaled every step)
   actor_regularization: 0.001 # NOT in the paper: penalise squared pre-tanh actions (the paper-sized run saturated, circling)

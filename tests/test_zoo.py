@@ -85,12 +85,12 @@ def test_zoo_optimizes_rtd3_into_a_journal(tmp_path: Path) -> None:
 
 
 def test_an_env_missing_from_the_config_is_one_line_naming_the_env_the_file_and_the_flag(tmp_path: Path) -> None:
-    cmd = [sys.executable, "-m", "sb3_plume.zoo", "train", "--algo", "rtd3", "--env", "PendulumNoVel-v1", "-n", "10",
+    cmd = [sys.executable, "-m", "sb3_plume.zoo", "train", "--algo", "rtd3", "--env", "CartPoleNoVel-v1", "-n", "10",
            "-f", str(tmp_path / "logs")]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=tmp_path)
     assert done.returncode == 2 and "Traceback" not in done.stderr
     line = done.stderr.strip()
-    assert "\n" not in line and "PendulumNoVel-v1" in line and "rtd3.yml" in line and "-conf FILE" in line
+    assert "\n" not in line and "CartPoleNoVel-v1" in line and "rtd3.yml" in line and "-conf FILE" in line
 
 
 def test_a_config_that_extends_another_trains_through_rl_zoo3(tmp_path: Path) -> None:
@@ -100,3 +100,18 @@ def test_a_config_that_extends_another_trains_through_rl_zoo3(tmp_path: Path) ->
     zoo(tmp_path, "--algo", "rtd3", "--conf-file", str(CONFIG_DIR / "rtd3_residual.yml"), *TINY)
     saved = next((tmp_path / "logs" / "rtd3").glob("*/*/config.yml")).read_text()
     assert "monte_carlo_weight" in saved and "critic_warmup_steps" in saved and "defaults" not in saved
+
+
+def test_zoo_trains_and_replays_rtd3_on_the_zoo_memory_task_from_the_shipped_config(tmp_path: Path) -> None:
+    """zoo_configs/rtd3.yml has PendulumNoVel-v1 (the Zoo's velocity-masked Pendulum): train, then enjoy."""
+    zoo(tmp_path, "--algo", "rtd3", "--env", "PendulumNoVel-v1", "-n", "400", "--seed", "0", "--eval-freq", "-1",
+        "--num-threads", "1", "-params", "learning_starts:200")
+    run = tmp_path / "logs" / "rtd3" / "PendulumNoVel-v1_1"
+    assert (run / "PendulumNoVel-v1.zip").is_file()
+    saved = (run / "PendulumNoVel-v1" / "config.yml").read_text()
+    assert "sequence_length" in saved and "ornstein" not in saved
+    cmd = [sys.executable, "-m", "sb3_plume.zoo", "enjoy", "--algo", "rtd3", "--env", "PendulumNoVel-v1", "-f",
+           str(tmp_path / "logs"), "--exp-id", "1", "-n", "50", "--no-render", "--deterministic"]
+    done = subprocess.run(cmd, capture_output=True, text=True, timeout=300, cwd=tmp_path,
+                          env={**os.environ, "OMP_NUM_THREADS": "1"})
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]

@@ -42,3 +42,40 @@ sb3_plume/PlumeTracking-v0:
   # rl-zoo3 only: ~1K episodes of random actions (10% of a stage); `sb3_plume train` counts the warm-up
   # in episodes (--warmup-fraction 0.1) and ignores this value.
   learning_starts: 145000
+
+# rl-zoo3's velocity-masked memory tasks (rl_zoo3.import_envs: the velocity entries of the observation read 0).
+# Trained with `python -m sb3_plume.zoo train --algo rtd3 --env <id>`; benchmarked beside the Zoo's ppo_lstm in
+# results/zoo_memory_tasks.md; the search behind these values is research/findings/zoo_memory_tasks.md.
+# The POMDP preset of examples/: one gradient step per env step, 32-step windows after an 8-step burn-in,
+# one LSTM shared by the twin critics, no gradient clipping, bf16 recurrent passes where native.
+PendulumNoVel-v1: &memory-task
+  n_timesteps: !!float 2e4     # the Zoo's td3 budget on Pendulum-v1; its ppo_lstm gets 1e5 here
+  policy: MlpLstmPolicy
+  policy_kwargs: "dict(features_dim=64, rnn_hidden_size=64, net_arch=[64, 64], share_critic_rnn=True,
+                       max_grad_norm=None)"
+  learning_rate: !!float 1e-3
+  gamma: 0.98                  # the Zoo's td3 on Pendulum-v1
+  buffer_size: 200000
+  batch_size: 64               # windows per update
+  sequence_length: 32
+  burn_in: 8
+  train_freq: [1, "episode"]
+  gradient_steps: -1           # as many gradient steps as env steps collected
+  learning_starts: 1000
+  reuse_critic_memory: true
+  autocast: auto
+  noise_type: normal
+  noise_std: 0.1
+
+# An exploration problem: a car that never reached the flag learns to stand still (return 0). Large
+# Ornstein-Uhlenbeck noise (the Zoo's td3 on MountainCarContinuous-v0: sigma 0.5) carries it up the hill
+# in the first episodes; one gradient step per 4 env steps keeps the 999-step episodes affordable.
+MountainCarContinuousNoVel-v0:
+  <<: *memory-task
+  n_timesteps: !!float 5e4     # at most the Zoo's 3e5 for ppo_lstm
+  gamma: 0.99
+  buffer_size: 300000
+  gradient_steps_per_episode: 250  # per 999-step episode: ~1 update per 4 env steps
+  learning_starts: 5000
+  noise_type: ornstein-uhlenbeck
+  noise_std: 0.5

@@ -31,11 +31,12 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))  # run as a plain script
 
-#: Task -> evaluation frequency of the learning curves (env steps) and whether the Zoo ships ppo_lstm for it.
+#: Task -> env steps between the learning curves' evaluations, per algo where it differs from the default: about
+#: 5-30 points per run (a ppo_lstm point on the car costs 5 episodes of 999 steps).
 TASKS = {
-    "PendulumNoVel-v1": {"curve_every": 4000},
-    "MountainCarContinuousNoVel-v0": {"curve_every": 10000},
-    "LunarLanderContinuousNoVel-v3": {"curve_every": 20000},
+    "PendulumNoVel-v1": {"default": 4000},
+    "MountainCarContinuousNoVel-v0": {"default": 10000, "ppo_lstm": 30000},
+    "LunarLanderContinuousNoVel-v3": {"default": 20000},
 }
 ALGOS = ("rtd3", "ppo_lstm", "rdpg")
 DEFAULT_TASKS = ("PendulumNoVel-v1", "MountainCarContinuousNoVel-v0")
@@ -55,8 +56,9 @@ def train_command(algo: str, env_id: str, seed: int, folder: Path, n_timesteps: 
     """rl-zoo3's own train entry for one run, logging into ``folder``; ``n_timesteps``: instead of the config's."""
     entry = ["-m", "rl_zoo3.train"] if algo == "ppo_lstm" else ["-m", "sb3_plume.zoo", "train"]
     budget = [] if n_timesteps is None else ["-n", str(n_timesteps)]
+    curve_every = TASKS[env_id].get(algo, TASKS[env_id]["default"])
     return [sys.executable, *entry, "--algo", algo, "--env", env_id, "--seed", str(seed), "-f", str(folder),
-            "--eval-freq", str(TASKS[env_id]["curve_every"]), "--eval-episodes", str(CURVE_EPISODES),
+            "--eval-freq", str(curve_every), "--eval-episodes", str(CURVE_EPISODES),
             "--n-eval-envs", "1", "--num-threads", "1", *budget]
 
 

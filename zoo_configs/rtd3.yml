@@ -76,6 +76,6 @@ MountainCarContinuousNoVel-v0:
   gamma: 0.99
   buffer_size: 300000
   gradient_steps_per_episode: 250  # per 999-step episode: ~1 update per 4 env steps
-  learning_starts: 5000
+  learning_starts: 1000         # one episode of uniform actions: the OU noise explores better than they do
   noise_type: ornstein-uhlenbeck
   noise_std: 0.5

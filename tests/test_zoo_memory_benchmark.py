@@ -1,0 +1,28 @@
+"""benchmarks/zoo_memory_tasks.py writes the RL Zoo's benchmark.md columns, one row per (algo, env) over its seeds."""
+
+from __future__ import annotations
+
+import pytest
+
+from benchmarks.zoo_memory_tasks import COLUMNS, markdown_table, table_rows
+
+
+def run(algo: str, seed: int, rewards: list[float]) -> dict:
+    return {"algo": algo, "env_id": "PendulumNoVel-v1", "seed": seed, "episode_rewards": rewards,
+            "episode_lengths": [200] * len(rewards), "n_timesteps": 20000, "train_wall_s": 60.0 + seed,
+            "cpu": "AMD EPYC (avx512_bf16)"}
+
+
+def test_the_table_has_the_zoo_columns_and_pools_the_seeds_episodes() -> None:
+    records = [run("ppo_lstm", 0, [-300.0, -100.0]), run("rtd3", 1, [-200.0, -200.0]), run("rtd3", 0, [-120.0, -120.0])]
+    rows = table_rows(records)
+    assert [row["algo"] for row in rows] == ["rtd3", "ppo_lstm"]  # tasks and algos in the benchmark's order
+    rtd3 = rows[0]
+    assert rtd3["mean_reward"] == pytest.approx(-160.0) and rtd3["std_reward"] == pytest.approx(40.0)
+    assert rtd3["seeds"] == [0, 1] and rtd3["seed_means"] == [-120.0, -200.0]
+    assert rtd3["eval_episodes"] == 4 and rtd3["eval_timesteps"] == 800 and rtd3["n_timesteps"] == 20000
+    header, rule, first, second = markdown_table(rows).splitlines()
+    assert header.split("|")[1:1 + len(COLUMNS)] == list(COLUMNS)
+    assert COLUMNS == ("algo", "env_id", "mean_reward", "std_reward", "n_timesteps", "eval_timesteps", "eval_episodes")
+    assert first.split("|")[1:8] == ["rtd3", "PendulumNoVel-v1", "-160.0", "40.0", "20000", "800", "4"]
+    assert second.split("|")[3] == "-200.0"

@@ -1,7 +1,7 @@
 """RecurrentTD3 beside the RL Zoo's RecurrentPPO (``ppo_lstm``) on the Zoo's velocity-masked memory tasks.
 
 A script: ``python benchmarks/zoo_memory_tasks.py`` trains every (algo, task, seed) through rl-zoo3's own train
-entry in a subprocess (``python -m sb3_plume.zoo train`` for rtd3/rdpg with the shipped zoo_configs/<algo>.yml;
+entry in a subprocess (``python -m sb3_plume.zoo train`` for rtd3 with the shipped zoo_configs/rtd3.yml;
 ``python -m rl_zoo3.train`` for ppo_lstm with the Zoo's shipped hyperparameters), each at its config's
 ``n_timesteps``, then evaluates each final model the way rl-zoo3's ``enjoy`` replays it (its ``create_test_env``:
 the run's saved env settings and normalisation statistics; deterministic actions) for the same number of episodes
@@ -10,9 +10,9 @@ run's episodes, wall times and CPU) and the learning curves (the runs' EvalCallb
 seeds) to results/zoo_memory_tasks.png.
 
 Resumable: a run whose record (``run.json`` in its folder, ``trained.json`` before its evaluation) exists is not
-trained again, so an interrupted benchmark
-is completed by the same command; the outputs always cover every recorded run. Select with ``--tasks``, ``--algos``
-and ``--seeds``.
+trained again, so an interrupted benchmark is completed by the same command; the outputs always cover every
+recorded run. Select with ``--tasks``, ``--algos`` and ``--seeds``. Wall times: one core per run
+(``OMP_NUM_THREADS=1``, ``--num-threads 1``).
 """
 
 from __future__ import annotations
@@ -36,11 +36,9 @@ sys.path.insert(0, str(ROOT))  # run as a plain script
 TASKS = {
     "PendulumNoVel-v1": {"default": 4000},
     "MountainCarContinuousNoVel-v0": {"default": 10000, "ppo_lstm": 30000},
-    "LunarLanderContinuousNoVel-v3": {"default": 20000},
 }
-ALGOS = ("rtd3", "ppo_lstm", "rdpg")
-DEFAULT_TASKS = ("PendulumNoVel-v1", "MountainCarContinuousNoVel-v0")
-DEFAULT_ALGOS = ("rtd3", "ppo_lstm")
+#: rl-zoo3's train for ppo_lstm, sb3_plume.zoo's for the others (an algo added here needs its zoo_configs sections).
+ALGOS = ("rtd3", "ppo_lstm")
 #: Deterministic evaluation episodes of every final model (the same for every row).
 EVAL_EPISODES = 10
 #: Episodes per point of the learning curves.
@@ -192,7 +190,7 @@ def write_outputs(records: list[dict], runs: Path, out: Path, command: str) -> N
     header = (f"# RecurrentTD3 and the RL Zoo's RecurrentPPO on the Zoo's memory tasks\n\n"
               f"`{command}` (written by benchmarks/zoo_memory_tasks.py; CPU: {', '.join(cpus)}; one core per run). "
               f"Each row: {EVAL_EPISODES} deterministic episodes per seed of the final model, replayed as rl-zoo3's "
-              f"enjoy builds its env, pooled over the seeds; rtd3 and rdpg with zoo_configs/<algo>.yml, ppo_lstm "
+              f"enjoy builds its env, pooled over the seeds; rtd3 with zoo_configs/rtd3.yml, ppo_lstm "
               f"with the Zoo's shipped hyperparameters, each at its config's n_timesteps. Wall time: training "
               f"(with its {CURVE_EPISODES}-episode curve evaluations), per run in seed order.\n\n")
     out.with_suffix(".md").write_text(header + markdown_table(rows))
@@ -205,8 +203,8 @@ def write_outputs(records: list[dict], runs: Path, out: Path, command: str) -> N
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--tasks", nargs="+", default=list(DEFAULT_TASKS), choices=list(TASKS))
-    parser.add_argument("--algos", nargs="+", default=list(DEFAULT_ALGOS), choices=list(ALGOS))
+    parser.add_argument("--tasks", nargs="+", default=list(TASKS), choices=list(TASKS))
+    parser.add_argument("--algos", nargs="+", default=list(ALGOS), choices=list(ALGOS))
     parser.add_argument("--seeds", nargs="+", type=int, default=[0, 1, 2])
     parser.add_argument("--runs", type=Path, default=ROOT / "runs" / "zoo_memory_tasks", help="run folders")
     parser.add_argument("--out", type=Path, default=ROOT / "results" / "zoo_memory_tasks",

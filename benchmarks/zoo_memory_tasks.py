@@ -47,6 +47,8 @@ CURVE_EPISODES = 5
 EVAL_SEED_OFFSET = 10_000
 TRAINED = "trained.json"  # a finished training: its command, wall time and CPU
 RECORD = "run.json"  # the same with the final model's evaluation
+#: Trains the runs not yet recorded and writes the outputs from all recorded ones.
+REGENERATE = "python benchmarks/zoo_memory_tasks.py"
 COLUMNS = ("algo", "env_id", "mean_reward", "std_reward", "n_timesteps", "eval_timesteps", "eval_episodes")
 
 
@@ -188,13 +190,15 @@ def write_outputs(records: list[dict], runs: Path, out: Path, command: str) -> N
     rows = table_rows(records)
     cpus = sorted({r["cpu"] for r in records})
     header = (f"# RecurrentTD3 and the RL Zoo's RecurrentPPO on the Zoo's memory tasks\n\n"
-              f"`{command}` (written by benchmarks/zoo_memory_tasks.py; CPU: {', '.join(cpus)}; one core per run). "
+              f"`{REGENERATE}` (every recorded run; this file written by `{command}`; CPU: {', '.join(cpus)}; "
+              f"one core per run). "
               f"Each row: {EVAL_EPISODES} deterministic episodes per seed of the final model, replayed as rl-zoo3's "
               f"enjoy builds its env, pooled over the seeds; rtd3 with zoo_configs/rtd3.yml, ppo_lstm "
               f"with the Zoo's shipped hyperparameters, each at its config's n_timesteps. Wall time: training "
               f"(with its {CURVE_EPISODES}-episode curve evaluations), per run in seed order.\n\n")
     out.with_suffix(".md").write_text(header + markdown_table(rows))
-    out.with_suffix(".json").write_text(json.dumps({"command": command, "cpu": cpus, "rows": rows,
+    out.with_suffix(".json").write_text(json.dumps({"command": REGENERATE, "written_by": command, "cpu": cpus,
+                                                    "rows": rows,
                                                     "runs": records}, indent=1))
     curve_data = curves(records, runs)
     if curve_data:
@@ -227,7 +231,7 @@ def main(argv: list[str] | None = None) -> None:
                       f"in {record['train_wall_s']:.0f} s", flush=True)
     records = [json.loads(p.read_text()) for p in sorted(args.runs.glob(f"*/*/seed*/{RECORD}"))]
     records = [r for r in records if r["algo"] in ALGOS and r["env_id"] in TASKS]
-    command = "python benchmarks/zoo_memory_tasks.py " + " ".join(argv if argv is not None else sys.argv[1:])
+    command = REGENERATE + " " + " ".join(argv if argv is not None else sys.argv[1:])
     write_outputs(records, args.runs, args.out, command.strip())
 
 

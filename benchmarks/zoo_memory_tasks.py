@@ -197,10 +197,11 @@ def write_outputs(records: list[dict], runs: Path, out: Path, command: str) -> N
               f"with the Zoo's shipped hyperparameters, each at its config's n_timesteps. Wall time: training "
               f"(with its {CURVE_EPISODES}-episode curve evaluations), per run in seed order.\n\n")
     out.with_suffix(".md").write_text(header + markdown_table(rows))
-    out.with_suffix(".json").write_text(json.dumps({"command": REGENERATE, "written_by": command, "cpu": cpus,
-                                                    "rows": rows,
-                                                    "runs": records}, indent=1))
     curve_data = curves(records, runs)
+    curve_table = {f"{algo} {env_id}": {"timesteps": steps.tolist(), "mean": mean.tolist(), "std": std.tolist()}
+                   for (env_id, algo), (steps, mean, std) in sorted(curve_data.items())}
+    out.with_suffix(".json").write_text(json.dumps({"command": REGENERATE, "written_by": command, "cpu": cpus,
+                                                    "rows": rows, "curves": curve_table, "runs": records}, indent=1))
     if curve_data:
         plot(curve_data, out.with_suffix(".png"))
 

@@ -83,8 +83,10 @@ def train(algo: str, env_id: str, seed: int, folder: Path, n_timesteps: int | No
     with open(folder / "train.log", "w") as log:
         subprocess.run(command, check=True, stdout=log, stderr=subprocess.STDOUT, env=environment, cwd=ROOT)
     wall = time.perf_counter() - started
+    # The command as a reader reruns it from the repository root (the run folder relative to it where it is inside).
+    shown = folder.resolve().relative_to(ROOT) if folder.resolve().is_relative_to(ROOT) else folder
     record = {"algo": algo, "env_id": env_id, "seed": seed, "train_wall_s": round(wall, 1), "cpu": cpu_name(),
-              "command": " ".join(command[1:])}
+              "command": " ".join(train_command(algo, env_id, seed, shown, n_timesteps)[1:])}
     (folder / TRAINED).write_text(json.dumps(record, indent=1))
 
 

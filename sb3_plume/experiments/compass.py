@@ -20,6 +20,7 @@ from typing import Any
 
 from sb3_plume.experiments.aggregate import paired_difference
 from sb3_plume.experiments.validation import ValidationProtocol, cell_name
+from sb3_plume.simulator.config import ZETA_MAX
 
 #: First trial seed of the compass protocol (the Table uses 0-99, validation 20000+, navigator tuning 30000+).
 COMPASS_SEED = 40_000
@@ -40,8 +41,8 @@ class CompassProtocol(ValidationProtocol):
             if not (math.isfinite(angle) and 0.0 <= angle < 360.0):
                 raise ValueError(f"compass direction {angle!r} deg is outside the accepted range [0, 360)")
         for zeta in self.zetas:
-            if not (math.isfinite(zeta) and 0.0 <= zeta < 100.0):
-                raise ValueError(f"compass zeta {zeta!r} is outside the accepted range [0, 100)")
+            if not (math.isfinite(zeta) and 0.0 <= zeta <= ZETA_MAX):
+                raise ValueError(f"compass zeta {zeta!r} is outside the accepted range [0, {ZETA_MAX:g}]")
 
     def cell_seed(self, zeta: float, angle: float) -> int:
         """``seed`` + 1000 x (the direction in tenths of a degree) + (zeta in tenths): a cell's trials do not depend

@@ -228,8 +228,21 @@ def test_init_from_an_agent_of_another_observation_names_the_shapes(tmp_path: Pa
     proc = train("--algo", "rtd3", "--config", str(linear), "--stage", "1", "--episodes", "2", "--eval-episodes", "0",
                  "--output", str(tmp_path / "run3"), "--init-from", "pretrained:rtd3_dagger_plume", check=False)
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
-    assert "it was trained with {'env_wrapper': [{'sb3_plume.envs.wrappers.ObservePosition': {}}, " \
+    assert "it was trained with the wrappers [{'sb3_plume.envs.wrappers.ObservePosition': {}}, " \
            "{'sb3_plume.envs.wrappers.LogDelta': {'delta_max': 400}}]" in proc.stderr, proc.stderr
+
+
+def test_init_from_may_change_the_task_but_not_the_observation(tmp_path: Path) -> None:
+    # A tracker trained after the env's zigzag pre-search is fine-tuned to search itself: the wrappers (what the
+    # observation means) match, the env keywords (the task) differ on purpose.
+    config = small_config("td3", tmp_path, env_wrapper=["sb3_plume.envs.wrappers.ObservePosition"])
+    common = ["--algo", "td3", "--config", str(config), "--stage", "1", "--episodes", "2", "--eval-episodes", "0"]
+    train(*common, "--output", str(tmp_path / "tracker"))
+    tuned = train(*common, "--output", str(tmp_path / "searcher"), "--env-kwarg", "zigzag_presearch=false",
+                  "--init-from", str(tmp_path / "tracker" / "stage1" / "model.zip"))
+    assert tuned.returncode == 0
+    summary = json.loads((tmp_path / "searcher" / "stage1" / "summary.json").read_text())
+    assert summary["env_kwargs"]["zigzag_presearch"] is False
 
 
 def test_snapshots_are_kept_after_the_stage_and_load(tmp_path: Path) -> None:

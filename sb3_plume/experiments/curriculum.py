@@ -291,9 +291,12 @@ def init_from_weights(model: BaseAlgorithm, source: str, algo: str, device: str,
             raise ValueError(f"its observations have shape {observed.shape}, this config's env "
                              f"{model.observation_space.shape} (it was trained with {stack}; set the same env_wrapper)")
         recorded = model_stack(source_policy if is_export else data)
-        if observation is not None and recorded is not None and recorded != observation:
-            raise ValueError(f"it was trained with {recorded}, this config gives {observation} (set that env_wrapper "
-                             "and those env keywords in the config)")
+        # The wrappers make the observation and must match; env keywords may change the task on purpose (a tracker
+        # trained after the zigzag pre-search fine-tuned to search itself, zigzag_presearch=False).
+        if (observation is not None and recorded is not None
+                and recorded["env_wrapper"] != observation["env_wrapper"]):
+            raise ValueError(f"it was trained with the wrappers {recorded['env_wrapper']}, this config gives "
+                             f"{observation['env_wrapper']} (set that env_wrapper in the config)")
         if is_export:
             model.policy.load_state_dict(weights)
         else:

@@ -25,7 +25,7 @@ grep -q 'Chosen' validation.md
 "$cli" export dagger my_dagger_agent
 "$cli" evaluate --method rtd3 --model my_agent --episodes 1 --max-steps 30 --workers 1 --no-progress
 "$cli" evaluate --method dagger --model my_dagger_agent --episodes 1 --max-steps 30 --workers 1 --no-progress
-for method in rtd3 dagger td3 rdpg; do  # each shipped agent, as its method's default
+for method in rtd3 rtd3-residual dagger td3 rdpg; do  # each shipped agent, as its method's default
     "$cli" evaluate --method "$method" --episodes 1 --max-steps 30 --workers 1 --no-progress
 done
 echo "wheel check passed"

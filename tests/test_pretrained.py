@@ -21,12 +21,29 @@ def test_at_least_one_agent_is_shipped_with_its_manifest_and_readme():
 
 
 #: The method that loads each shipped agent in the evaluation.
-METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_residual_plume": "rtd3", "rtd3_dagger_plume": "dagger",
+METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_residual_plume": "rtd3-residual", "rtd3_dagger_plume": "dagger",
              "rtd3_dagger_plume_zeta2to5": "dagger", "rdpg_plume": "rdpg", "td3_plume": "td3"}
 
 
 def test_every_shipped_agent_has_a_method():
     assert set(METHOD_OF) == set(pretrained.available())
+    # Each default agent is loaded by the method it is the default of.
+    assert all(METHOD_OF[name] == method for method, name in pretrained.DEFAULT_AGENTS.items())
+
+
+def test_rtd3_is_end_to_end_rl_and_rtd3_residual_the_correction_of_surge_cast():
+    """The method name chooses the default agent and the table label; the paper's rows belong to rtd3 alone."""
+    from sb3_plume.envs.wrappers.stack import wrapper_names
+    from sb3_plume.experiments.tables import METHOD_NAMES, PAPER_TABLES
+
+    assert pretrained.default_for("rtd3") == "pretrained:rtd3_plume"
+    assert pretrained.default_for("rtd3-residual") == "pretrained:rtd3_residual_plume"
+    assert METHOD_NAMES["rtd3"] == "Recurrent TD3"
+    assert "RL residual on surge-cast" in METHOD_NAMES["rtd3-residual"]
+    assert all("rtd3" in paper and "rtd3-residual" not in paper for paper in PAPER_TABLES.values())
+    stacks = {name: wrapper_names(json.loads((pretrained.path(name) / "manifest.json").read_text())["env_wrapper"])
+              for name in ("rtd3_plume", "rtd3_residual_plume")}
+    assert "ResidualControl" not in stacks["rtd3_plume"] and "ResidualControl" in stacks["rtd3_residual_plume"]
 
 
 @pytest.mark.parametrize("name", pretrained.available())

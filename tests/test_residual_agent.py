@@ -181,3 +181,25 @@ def test_the_shipped_residual_agent_records_the_stack_of_its_recipe():
     assert {"env_wrapper": manifest["env_wrapper"], "env_kwargs": manifest["env_kwargs"]} == expected
     assert wrapper_names(manifest["env_wrapper"]) == ["ObservePosition", "ObserveWindSpread", "LogDelta",
                                                       "ResidualControl"]
+
+
+def test_export_names_an_rtd3_run_on_a_riding_navigator_rtd3_residual(tmp_path, capsys):
+    """``sb3_plume export`` of an rtd3 run whose env runs ``ResidualControl`` names it method ``rtd3-residual`` (its
+    README's Use line), ``--method rtd3`` names it rtd3 (the same model class), and another method is refused."""
+    from test_train_cli import small_config
+
+    from sb3_plume.cli.main import main
+    from sb3_plume.experiments.curriculum import run_training
+    from sb3_plume.experiments.settings import TrainSettings
+
+    config = small_config("rtd3", tmp_path, env_wrapper=[{W + "ResidualControl": {"navigator": BASE}}])
+    run_training(TrainSettings(algo="rtd3", stage="1", config=config, episodes=2, output=tmp_path / "run",
+                               eval_episodes=0, progress=False))
+    for extra, method in (([], "rtd3-residual"), (["--method", "rtd3"], "rtd3")):
+        out = tmp_path / f"agent_{method}"
+        assert main(["export", str(tmp_path / "run"), "agent", "--stage", "1", "--out", str(out), *extra]) == 0
+        assert f"`sb3_plume evaluate --method {method} --model {out} --zeta 5`" in (out / "README.md").read_text()
+    assert main(["export", str(tmp_path / "run"), "agent", "--stage", "1", "--out", str(tmp_path / "x"),
+                 "--method", "dagger"]) == 2
+    assert "--method dagger: a rtd3 model exports as rtd3 or rtd3-residual" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()

@@ -31,18 +31,18 @@ from sb3_plume import pretrained
 from sb3_plume.experiments.evaluation import EvaluationConfig, EvaluationResult, evaluate
 from sb3_plume.experiments.policies import PolicySpec
 from sb3_plume.experiments.provenance import cpu_name
+from sb3_plume.experiments.tables import METHOD_NAMES
 
 RESULTS = Path(__file__).resolve().parent.parent / "results"
 RECORD = json.loads((RESULTS / "agent_trials_before.json").read_text())
 #: The published trial seed of the Tables.
 TABLE_SEED = 1
 #: The method that loads each shipped agent.
-METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_residual_plume": "rtd3", "rtd3_dagger_plume": "dagger",
+METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_residual_plume": "rtd3-residual", "rtd3_dagger_plume": "dagger",
              "rtd3_dagger_plume_zeta2to5": "dagger", "rdpg_plume": "rdpg", "td3_plume": "td3"}
-#: Each agent's row in results/tables.json (its name in the Markdown table).
-PUBLISHED_ROW = {"rtd3_plume": "Recurrent TD3", "rtd3_residual_plume": pretrained.LABELS["rtd3_residual_plume"],
-                 "rtd3_dagger_plume": "LSTM actor, DAgger from surge-cast (no RL)", "rdpg_plume": "RDPG",
-                 "td3_plume": "TD3"}
+#: Each agent's row in results/tables.json (its name in the Markdown table): its method's label.
+PUBLISHED_ROW = {name: METHOD_NAMES[METHOD_OF[name]]
+                 for name in ("rtd3_plume", "rtd3_residual_plume", "rtd3_dagger_plume", "rdpg_plume", "td3_plume")}
 #: The CPU that measured every row of results/tables.json (its ``cpu``, as cpu_name() spells it).
 TABLES_CPU = json.loads((RESULTS / "tables.json").read_text())["cpu"]
 #: Two-sided binomial tail below which a success count is not a draw of the reference rate.

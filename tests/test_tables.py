@@ -80,25 +80,55 @@ def test_keep_carries_earlier_rows_with_their_command_and_refuses_another_protoc
         assert done.returncode != 0 and message in done.stderr and "Traceback" not in done.stderr
 
 
-def test_the_shipped_residual_agent_is_labelled_and_shown_beside_the_end_to_end_agent(tmp_path):
-    """The default rtd3 agent acts on top of surge-cast: its row says so, and the paper's method (the end-to-end
-    RL agent) gets a row of its own, so that neither is read as the other."""
-    from sb3_plume import pretrained
+def tables_args(*argv: str):
+    from sb3_plume.cli.main import build_parser
+
+    return build_parser().parse_args(["tables", *argv])
+
+
+def test_default_tables_have_one_row_per_method_with_its_shipped_agent_and_label():
+    """Without arguments: the paper's five methods, then the extra ones, each learned one with its default agent and
+    its method's label; rtd3 is the paper's end-to-end RL, rtd3-residual RL on top of surge-cast, each a row of its
+    own, and only the teacher's row is added (no trial runs here)."""
+    from sb3_plume.cli.tables import TEACHER_LABEL, extra_rows, method_models
+    from sb3_plume.experiments.tables import METHOD_NAMES, TABLE_METHODS, TableRun
+
+    args = tables_args()
+    assert args.methods[:5] == list(TABLE_METHODS)  # the paper's rows first, in its order
+    assert args.methods.index("rtd3-residual") > args.methods.index("rtd3")
+    assert method_models(args) == {"rtd3": "pretrained:rtd3_plume", "rtd3-residual": "pretrained:rtd3_residual_plume",
+                                   "dagger": "pretrained:rtd3_dagger_plume", "td3": "pretrained:td3_plume",
+                                   "rdpg": "pretrained:rdpg_plume"}
+    names = [TableRun(m, 2.0, None).row_name for m in args.methods] + [row.label for row in extra_rows(args)]
+    assert names == ["Moth-inspired", "Bayesian inference", "TD3", "RDPG", "Recurrent TD3", "Surge-cast", "Infotaxis",
+                     METHOD_NAMES["rtd3-residual"], METHOD_NAMES["dagger"], TEACHER_LABEL]
+    assert len(set(names)) == len(names)
+    assert "RL residual on surge-cast" in METHOD_NAMES["rtd3-residual"] and "no RL" in METHOD_NAMES["dagger"]
+    # --rtd3-residual PATH replaces that row's model only; a method left out has no model and no row.
+    args = tables_args("--methods", "rtd3", "rtd3-residual", "--rtd3-residual", "runs/r/stage1/model.zip")
+    assert method_models(args) == {"rtd3": "pretrained:rtd3_plume", "rtd3-residual": "runs/r/stage1/model.zip"}
+    assert extra_rows(args) == []
+    only = tables_args("--methods", "rtd3-residual")
+    assert method_models(only) == {"rtd3-residual": "pretrained:rtd3_residual_plume"}
+
+
+def test_rtd3_and_rtd3_residual_rows_are_their_agents_with_their_labels(tmp_path):
+    """One trial each through the command: the two rows, labelled by their methods, each with its shipped agent, and
+    the paper's columns beside rtd3's only."""
+    from sb3_plume.experiments.tables import METHOD_NAMES
 
     md, js = tmp_path / "t.md", tmp_path / "t.json"
-    cmd = [sys.executable, "-m", "sb3_plume", "tables", "--methods", "rtd3", "--zetas", "2", "--episodes", "1",
-           "--workers", "1", "--out", str(md), "--json", str(js)]
+    cmd = [sys.executable, "-m", "sb3_plume", "tables", "--methods", "rtd3", "rtd3-residual", "--zetas", "2",
+           "--episodes", "1", "--workers", "1", "--out", str(md), "--json", str(js)]
     done = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stderr
-    names = [line.split(" | ")[0] for line in md.read_text().splitlines() if line.startswith("| ")][1:]
-    assert names == ["| " + pretrained.LABELS["rtd3_residual_plume"], "| Recurrent TD3"]
-    assert "RL residual on surge-cast" in names[0]
-    # A model named on the command line is that model alone: no row is added beside it.
-    done = subprocess.run([*cmd[:-4], "--rtd3", "pretrained:rtd3_plume", "--out", str(md), "--json", str(js)],
-                          capture_output=True, text=True, timeout=300)
-    assert done.returncode == 0, done.stderr
-    names = [line.split(" | ")[0] for line in md.read_text().splitlines() if line.startswith("| ")][1:]
-    assert names == ["| Recurrent TD3"]
+    rows = [line for line in md.read_text().splitlines() if line.startswith("| ")][1:]
+    assert [row.split(" | ")[0] for row in rows] == ["| Recurrent TD3", "| " + METHOD_NAMES["rtd3-residual"]]
+    assert rows[0].endswith("| 100/100 | 101.05 | 36.04 |") and rows[1].endswith("| — | — | — |")
+    data = json.loads(js.read_text())["runs"]
+    assert [(r["method"], r["model"]["model"]) for r in data] == [("rtd3", "pretrained:rtd3_plume"),
+                                                                   ("rtd3-residual", "pretrained:rtd3_residual_plume")]
+    assert all("label" not in r for r in data)  # the method's own label, no special case
 
 
 def test_tables_json_keeps_each_rows_trials_and_model_and_keep_carries_them(tmp_path):

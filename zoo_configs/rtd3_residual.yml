@@ -1,4 +1,4 @@
-# The recipe of the shipped rtd3 agent (pretrained:rtd3_residual_plume): RL on top of a hand-coded navigator.
+# The recipe of the shipped rtd3-residual agent (pretrained:rtd3_residual_plume): RL on top of a hand-coded navigator.
 # The wrapper ResidualControl runs the surge-cast navigator the DAgger agent copies and adds the agent's action to
 # the navigator's as a correction; RecurrentTD3 learns the correction with critics that also read the privileged state
 # (source, position, time left, zeta, walls) and targets that mix one-step TD with the episode's return. The

@@ -2,6 +2,7 @@
 
     sb3_plume evaluate --method moth --zeta 5 --episodes 100 --json moth_z5.json
     sb3_plume evaluate --method rtd3 --model runs/rtd3/final.zip --zeta 5
+    sb3_plume evaluate --method rtd3-residual --zeta 5          # the shipped residual agent
 """
 
 from __future__ import annotations
@@ -21,16 +22,23 @@ from sb3_plume.experiments.evaluation import (
 )
 from sb3_plume.experiments.policies import METHODS, MODEL_METHODS, PolicySpec
 
+#: What the learned methods' names mean, for ``--method``'s help.
+METHOD_HELP = ("rtd3: RecurrentTD3 trained end to end by RL, the paper's method; rtd3-residual: RecurrentTD3 trained "
+               "by RL as a correction of a surge-cast navigator that rides along; dagger: its LSTM actor taught by "
+               "DAgger from surge-cast, no RL; the three load any RecurrentTD3 model alike: the name picks the "
+               "default agent")
+
 
 def add_protocol_arguments(parser: argparse.ArgumentParser) -> None:
     """The method and protocol options shared by ``evaluate`` and ``plot trajectories``."""
+    from sb3_plume import pretrained
+
     parser.add_argument("--method", required=True, metavar="METHOD",
-                        help=f"one of: {', '.join(METHODS)} (rtd3: RecurrentTD3 trained by RL; dagger: its LSTM "
-                             "actor taught by DAgger from surge-cast, no RL)")
+                        help=f"one of: {', '.join(METHODS)} ({METHOD_HELP})")
+    defaults = "; ".join(f"{method} -> pretrained:{name}" for method, name in pretrained.DEFAULT_AGENTS.items())
     parser.add_argument("--model", default=None, metavar="PATH",
                         help=f"saved model (.zip), export directory or pretrained:NAME, for {', '.join(MODEL_METHODS)} "
-                             "(default: the shipped agent of the method: rtd3 -> pretrained:rtd3_residual_plume, RL "
-                             "on top of surge-cast; dagger -> pretrained:rtd3_dagger_plume; td3, rdpg)")
+                             f"(default: the shipped agent of the method: {defaults})")
     parser.add_argument("--zeta", type=float, default=2.0, help="turbulence (default 2)")
     parser.add_argument("--start", type=float, nargs=2, default=TABLE_START, metavar=("X", "Y"),
                         help="start position in m (default 80 -40)")

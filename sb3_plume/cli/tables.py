@@ -7,11 +7,13 @@ import shlex
 import sys
 from pathlib import Path
 
-#: Learned methods that take a model (``--rtd3 PATH`` ...); each defaults to its shipped agent.
-LEARNED = ("rtd3", "dagger", "td3", "rdpg")
-#: The rows of ``sb3_plume tables`` with no arguments: the paper's five methods, the two strongest hand-coded
-#: ones, the imitation agent and (added with it) its teacher, so that imitation is never read as RL.
-DEFAULT_METHODS = ("moth", "bayesian", "surge-cast", "infotaxis", "td3", "rdpg", "rtd3", "dagger")
+#: Learned methods that take a model (``--rtd3 PATH``, ``--rtd3-residual PATH`` ...); each defaults to its shipped
+#: agent (:data:`sb3_plume.pretrained.DEFAULT_AGENTS`).
+LEARNED = ("rtd3", "rtd3-residual", "dagger", "td3", "rdpg")
+#: The rows of ``sb3_plume tables`` with no arguments, one per method: the paper's five methods in its order, then
+#: the two strongest hand-coded ones, the RL residual on surge-cast, the imitation agent and (added with it) its
+#: teacher, so that neither RL on top of a navigator nor imitation is read as the paper's end-to-end RL.
+DEFAULT_METHODS = ("moth", "bayesian", "td3", "rdpg", "rtd3", "surge-cast", "infotaxis", "rtd3-residual", "dagger")
 #: Label of the teacher's row that follows the ``dagger`` row.
 TEACHER_LABEL = "Surge-cast as tuned for teaching (the DAgger agent's teacher)"
 
@@ -21,13 +23,17 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
         "tables", help="regenerate Tables I-II (zeta = 2 and 5) for baselines and trained models",
         description=__doc__.splitlines()[0],
     )
+    from sb3_plume import pretrained
+
     for method in LEARNED:
-        parser.add_argument(f"--{method}", metavar="PATH",
-                            help=f"saved {method} model (.zip, export folder or pretrained:NAME; default: the "
-                                 "shipped agent)")
+        shipped = pretrained.DEFAULT_AGENTS.get(method)
+        parser.add_argument(f"--{method}", metavar="PATH", dest=option_dest(method),
+                            help=f"saved {method} model (.zip, export folder or pretrained:NAME; default: "
+                                 + (f"pretrained:{shipped})" if shipped else "none)"))
     parser.add_argument("--methods", nargs="*", default=list(DEFAULT_METHODS),
-                        help="methods to include (default: the paper's five, surge-cast, infotaxis, the DAgger "
-                             "agent and its teacher; none: only --extra and --runs rows)")
+                        help="methods to include, one row each (default: the paper's five, surge-cast, infotaxis, "
+                             "the RL residual on surge-cast, the DAgger agent and its teacher; none: only --extra "
+                             "and --runs rows)")
     parser.add_argument("--extra", action="append", default=[], metavar="LABEL=METHOD:PATH[,PATH...]",
                         help="an extra row: a method with one model, or several (seeds: mean ± std over them); "
                              "for a hand-coded method LABEL=METHOD:{JSON arguments}, e.g. "
@@ -50,18 +56,45 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
 
 
-def run(args: argparse.Namespace) -> int:
+def option_dest(method: str) -> str:
+    """The argparse destination of ``--METHOD PATH`` (``rtd3-residual`` -> ``rtd3_residual``)."""
+    return method.replace("-", "_")
+
+
+def method_models(args: argparse.Namespace) -> dict[str, str]:
+    """The model of each learned method among ``args.methods``: its ``--METHOD PATH``, else its shipped agent (a
+    method with neither is left out, and its row says so)."""
     from sb3_plume import pretrained
+
+    models = {m: getattr(args, option_dest(m)) for m in LEARNED if getattr(args, option_dest(m), None)}
+    for method in LEARNED:  # learned methods without --PATH use their shipped agent, if any
+        shipped = pretrained.default_for(method)
+        if method in args.methods and method not in models and shipped:
+            models[method] = shipped
+    return models
+
+
+def extra_rows(args: argparse.Namespace) -> list:
+    """The rows after the methods' own (:class:`~sb3_plume.experiments.tables.ExtraRow`): the DAgger agent's teacher
+    when ``dagger`` is among the methods, then ``--extra`` and ``--runs``, in their order."""
+    from sb3_plume.experiments.tables import ExtraRow, runs_rows
+
+    extras = [ExtraRow.parse(text) for text in args.extra] + [row for folder in args.runs for row in runs_rows(folder)]
+    if "dagger" in args.methods:  # an imitation row is shown beside the navigator it copies
+        from sb3_plume.cli.dagger import SHIPPED_TEACHER_KWARGS
+
+        extras.insert(0, ExtraRow(TEACHER_LABEL, "surge-cast", [SHIPPED_TEACHER_KWARGS]))
+    return extras
+
+
+def run(args: argparse.Namespace) -> int:
     from sb3_plume.experiments.policies import MODEL_METHODS, PolicySpec
     from sb3_plume.experiments.tables import (
-        METHOD_NAMES,
-        ExtraRow,
         check_kept_protocol,
         evaluate_extra_rows,
         keep_rows,
         load_table_runs,
         regenerate_tables,
-        runs_rows,
         tables_markdown,
         write_tables,
     )
@@ -73,21 +106,8 @@ def run(args: argparse.Namespace) -> int:
         check_kept_protocol(kept, tuple(args.zetas), args.episodes, args.seed)
     except (ValueError, OSError) as exc:
         raise SystemExit(f"sb3_plume tables: {exc}") from None
-    models = {m: getattr(args, m) for m in LEARNED if getattr(args, m)}
-    for method in LEARNED:  # learned methods without --PATH use their shipped agent, if any
-        shipped = pretrained.default_for(method)
-        if method in args.methods and method not in models and shipped:
-            models[method] = shipped
-    extras = [ExtraRow.parse(text) for text in args.extra] + [row for folder in args.runs for row in runs_rows(folder)]
-    if "dagger" in args.methods:  # an imitation row is shown beside the navigator it copies
-        from sb3_plume.cli.dagger import SHIPPED_TEACHER_KWARGS
-
-        extras.insert(0, ExtraRow(TEACHER_LABEL, "surge-cast", [SHIPPED_TEACHER_KWARGS]))
-    end_to_end = pretrained.PREFIX + pretrained.END_TO_END_RTD3
-    shipped_rtd3 = None if args.rtd3 else models.get("rtd3")
-    if shipped_rtd3 not in (None, end_to_end) and pretrained.END_TO_END_RTD3 in pretrained.available():
-        # The paper's method itself (end-to-end RL) is shown beside a shipped rtd3 agent that is not it.
-        extras.append(ExtraRow(METHOD_NAMES["rtd3"], "rtd3", [end_to_end]))
+    models = method_models(args)
+    extras = extra_rows(args)
     for row in extras:
         for path in row.models:
             PolicySpec(row.method, model_path=path).check()

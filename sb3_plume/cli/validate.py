@@ -37,7 +37,8 @@ def add_parser(subparsers) -> None:
     # Defaults that depend on --compass are suppressed, so that the help states them once, in words.
     parser.add_argument("--method", action="append", choices=METHODS, default=argparse.SUPPRESS,
                         help="the method of every model (default: rtd3), or, given once per model in their order, "
-                             "each model's (with --compass: methods side by side)")
+                             "each model's (with --compass: methods side by side); rtd3, rtd3-residual and dagger "
+                             "load any RecurrentTD3 model alike, the name says how it was trained")
     parser.add_argument("--compass", action="store_true",
                         help="the compass protocol: zetas 2 5 6, the wind from 0 45 ... 315 deg, trial seeds per cell "
                              f"from {COMPASS_SEED}, the first model compared with each other one, and a plot")

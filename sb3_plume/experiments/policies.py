@@ -25,9 +25,13 @@ from sb3_plume.navigators.base import sensed
 
 #: Hand-coded navigators by CLI name.
 NAVIGATOR_METHODS = tuple(NAVIGATOR_CLASSES)
-#: Trained models by CLI name; they need ``--model`` unless an agent of the method ships. ``dagger`` is a
-#: RecurrentTD3 actor trained by imitation (:mod:`sb3_plume.imitation`), kept apart from the RL-trained ``rtd3``.
-MODEL_METHODS = ("rtd3", "dagger", "td3", "rdpg", "ppo_lstm")
+#: Trained models by CLI name; they need ``--model`` unless an agent of the method ships
+#: (:data:`sb3_plume.pretrained.DEFAULT_AGENTS`). ``rtd3``, ``rtd3-residual`` and ``dagger`` all load a RecurrentTD3
+#: model and act alike; the name says how it was trained, and so which shipped agent is its default and how its
+#: table row is labelled: ``rtd3`` end to end by RL, ``rtd3-residual`` by RL as a correction of a hand-coded
+#: navigator that rides along (its env's ``ResidualControl`` wrapper), ``dagger`` by imitation
+#: (:mod:`sb3_plume.imitation`), kept apart from the RL-trained ones.
+MODEL_METHODS = ("rtd3", "rtd3-residual", "dagger", "td3", "rdpg", "ppo_lstm")
 METHODS = NAVIGATOR_METHODS + MODEL_METHODS
 
 

@@ -28,10 +28,12 @@ PAPER_TABLES: dict[float, dict[str, tuple[int, float, float]]] = {
           "rdpg": (68, 202.02, 134.72), "rtd3": (92, 141.74, 85.10)},
 }
 TABLE_METHODS = ("moth", "bayesian", "td3", "rdpg", "rtd3")
-#: Row labels. They say how an agent was trained: ``dagger`` imitates a hand-coded navigator and is never
-#: labelled as an RL result.
+#: Row labels. They say how an agent was trained: ``rtd3`` is the paper's method (end-to-end RL), ``rtd3-residual``
+#: RL on top of a hand-coded navigator, and ``dagger`` imitates one and is never labelled as an RL result.
 METHOD_NAMES = {"moth": "Moth-inspired", "bayesian": "Bayesian inference", "td3": "TD3", "rdpg": "RDPG",
-                "rtd3": "Recurrent TD3", "dagger": "LSTM actor, DAgger from surge-cast (no RL)",
+                "rtd3": "Recurrent TD3",
+                "rtd3-residual": "Recurrent TD3, RL residual on surge-cast (the DAgger agent's teacher)",
+                "dagger": "LSTM actor, DAgger from surge-cast (no RL)",
                 "surge-cast": "Surge-cast", "infotaxis": "Infotaxis", "zigzag": "Zigzag", "ppo_lstm": "PPO-LSTM"}
 
 
@@ -267,9 +269,7 @@ def regenerate_tables(
             spec = PolicySpec(method, model_path=models.get(method))
             config = EvaluationConfig(episodes=episodes, zeta=zeta, seed=seed, workers=workers, progress=progress,
                                       keep_trajectories=False)
-            # A shipped agent that its method's name would misdescribe is named by its own label.
             runs.append(TableRun(method, zeta, evaluate(spec, config, method=method),
-                                 label=pretrained.label(models.get(method, "")),
                                  models=[model_identity(method, models.get(method))]))
     return runs
 

@@ -17,17 +17,10 @@ from pathlib import Path
 PREFIX = "pretrained:"
 _ROOT = Path(__file__).resolve().parent
 #: The shipped agent each learned method uses when no model is named (``sb3_plume evaluate --method rtd3``):
-#: ``rtd3`` is RecurrentTD3's residual agent (RL on top of surge-cast, the best agent on validation),
-#: ``dagger`` the RecurrentTD3 actor taught by DAgger (no RL). ``rtd3_plume`` is the end-to-end RL agent.
-DEFAULT_AGENTS: dict[str, str] = {"rtd3": "rtd3_residual_plume", "dagger": "rtd3_dagger_plume",
-                                  "rdpg": "rdpg_plume", "td3": "td3_plume"}
-#: The agent of the paper's method (end-to-end recurrent TD3, no navigator), shown beside a default ``rtd3``
-#: agent that is not it.
-END_TO_END_RTD3 = "rtd3_plume"
-#: Table row labels of shipped agents that the method's name alone would misdescribe.
-LABELS: dict[str, str] = {
-    "rtd3_residual_plume": "Recurrent TD3, RL residual on surge-cast (the DAgger agent's teacher)",
-}
+#: ``rtd3`` is RecurrentTD3 trained end to end by RL (the paper's method), ``rtd3-residual`` RecurrentTD3 trained by
+#: RL as a correction of a hand-coded surge-cast navigator, ``dagger`` the RecurrentTD3 actor taught by DAgger (no RL).
+DEFAULT_AGENTS: dict[str, str] = {"rtd3": "rtd3_plume", "rtd3-residual": "rtd3_residual_plume",
+                                  "dagger": "rtd3_dagger_plume", "rdpg": "rdpg_plume", "td3": "td3_plume"}
 
 
 def available() -> list[str]:
@@ -46,11 +39,6 @@ def default_for(method: str) -> str | None:
     """``pretrained:NAME`` of the shipped agent of ``method``, or None when none ships."""
     name = DEFAULT_AGENTS.get(method)
     return None if name is None or name not in available() else PREFIX + name
-
-
-def label(model: str) -> str | None:
-    """The table label of ``model`` when it is a shipped agent written ``pretrained:NAME`` with one."""
-    return LABELS.get(model[len(PREFIX):]) if model.startswith(PREFIX) else None
 
 
 def resolve(model: str) -> str:

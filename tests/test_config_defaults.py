@@ -57,3 +57,25 @@ def test_the_residual_recipe_is_the_end_to_end_recipe_with_its_own_changes():
             recipe["critic_warmup_steps"]) == (0.99, 0.5, 1.0, 2000)
     assert (recipe["batch_size"], recipe["sequence_length"], recipe["burn_in"], recipe["learning_rate"]) == \
         (64, 48, 16, 1e-3)
+
+
+@pytest.mark.parametrize(("shipped", "recorded"), [
+    ("rtd3_wind_frame.yml", "rtd3_wind_frame_full_circle.yml"),
+    ("rtd3_wind_frame_search.yml", "rtd3_wind_frame_own_search_from_tracker.yml"),
+])
+def test_the_wind_frame_recipe_resolves_to_the_settings_its_runs_recorded(shipped, recorded):
+    """The two parts of the default rtd3 agent's recipe are, resolved, the research configs its runs name."""
+    research = CONFIG_DIR.parent.parent / "research" / "configs" / recorded
+    if not research.is_file():
+        pytest.skip("the research record is not installed with the wheel")
+    assert load_hyperparams(CONFIG_DIR / shipped, "rtd3") == load_hyperparams(research, "rtd3")
+
+
+def test_the_search_part_changes_the_task_not_the_tracker_networks():
+    tracker = load_hyperparams(CONFIG_DIR / "rtd3_wind_frame.yml", "rtd3")
+    search = load_hyperparams(CONFIG_DIR / "rtd3_wind_frame_search.yml", "rtd3")
+    assert search["policy_kwargs"] == tracker["policy_kwargs"]
+    assert search["env_wrapper"][:2] == tracker["env_wrapper"]  # the same observation: --init-from accepts it
+    assert search["env_kwargs"]["zigzag_presearch"] is False and tracker["env_kwargs"].get("zigzag_presearch") is None
+    assert search["env_kwargs"]["episodes"] == {"random_source": True, "wind_angle_range": [-180, 180],
+                                                "zeta_range": [2, 6]}

@@ -76,6 +76,7 @@ def test_the_evaluation_turns_the_wind_of_every_trial(tmp_path):
     assert main(["evaluate", "--method", "surge-cast", "--zeta", "2", "--episodes", "2", "--workers", "1",
                  "--no-progress", "--json", str(out)]) == 0
     steady = json.loads(out.read_text())
+    assert (turned["wind_turn"], steady["wind_turn"]) == ([60.0, 90.0], None)  # each result records its wind
     # The same trials until the turn, apart after it.
     for a, b in zip(turned["trials"], steady["trials"], strict=True):
         assert a["trajectory"][:61] == b["trajectory"][:61]

@@ -19,6 +19,7 @@ from sb3_plume.experiments.evaluation import (
     TABLE_SOURCE,
     TABLE_START,
     EvaluationConfig,
+    WindCondition,
 )
 from sb3_plume.experiments.policies import METHODS, MODEL_METHODS, PolicySpec
 
@@ -76,6 +77,20 @@ def navigator_kwargs(args: argparse.Namespace) -> dict:
     return navigator_arguments(text, "--navigator-kwargs", args.method)
 
 
+def wind_condition(mean_wind, wind_turn, calm: bool = True, zetas: tuple[float, ...] = ()) -> WindCondition:
+    """``--mean-wind UX UY`` and ``--wind-turn SECONDS DEGREES`` (or None) as a :class:`WindCondition`, checked
+    (:meth:`WindCondition.check_mean_wind` at ``zetas``, :meth:`WindCondition.check_wind_turn`): ``ValueError`` naming
+    the option, its value and the accepted range. ``calm`` False refuses a zero mean wind."""
+    condition = WindCondition(tuple(mean_wind), None if wind_turn is None else tuple(wind_turn))
+    for option, values, check in (("--mean-wind", mean_wind, lambda: condition.check_mean_wind(calm, zetas)),
+                                  ("--wind-turn", wind_turn, condition.check_wind_turn)):
+        try:
+            check()
+        except ValueError as exc:
+            raise ValueError(f"{option} {' '.join(f'{v:g}' for v in values)}: {exc}") from exc
+    return condition
+
+
 def protocol_from_args(args: argparse.Namespace, **overrides) -> tuple[PolicySpec, EvaluationConfig]:
     """The method and protocol the arguments describe, validated (``ValueError`` on a bad value)."""
     kwargs = navigator_kwargs(args)
@@ -89,19 +104,11 @@ def protocol_from_args(args: argparse.Namespace, **overrides) -> tuple[PolicySpe
     spec = PolicySpec(args.method, model_path=model, kwargs=kwargs)
     spec.check()
     settings = dict(
-        zeta=args.zeta, mean_wind=tuple(args.mean_wind), max_seconds=args.max_steps, seed=args.seed,
+        zeta=args.zeta, max_seconds=args.max_steps, seed=args.seed,
         start=None if args.random_start or args.downwind_start else tuple(args.start),
         source=None if args.random_source else tuple(args.source), downwind_start=args.downwind_start,
+        **wind_condition(args.mean_wind, args.wind_turn, zetas=(args.zeta,)).settings(),
     )
-    if args.wind_turn is not None:
-        from sb3_plume.envs.config import EpisodeDistribution
-        from sb3_plume.simulator import PlumeConfig
-
-        try:
-            EpisodeDistribution(wind_turn=tuple(args.wind_turn)).validate(PlumeConfig())
-        except ValueError as exc:
-            raise ValueError(f"--wind-turn {' '.join(f'{v:g}' for v in args.wind_turn)}: {exc}") from exc
-        settings["env_kwargs"] = {"episodes": {"wind_turn": tuple(args.wind_turn)}}
     settings.update(overrides)
     config = EvaluationConfig(**settings)
     config.validate()

@@ -7,6 +7,8 @@ import shlex
 import sys
 from pathlib import Path
 
+from sb3_plume.experiments.evaluation import TABLE_MEAN_WIND
+
 #: Learned methods that take a model (``--rtd3 PATH``, ``--rtd3-residual PATH`` ...); each defaults to its shipped
 #: agent (:data:`sb3_plume.pretrained.DEFAULT_AGENTS`).
 LEARNED = ("rtd3", "rtd3-residual", "dagger", "td3", "rdpg")
@@ -44,11 +46,17 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--zetas", nargs="+", type=float, default=[2.0, 5.0], help="turbulence values")
     parser.add_argument("--episodes", type=int, default=100, help="trials per method and zeta (paper: 100)")
     parser.add_argument("--seed", type=int, default=1, help="seed of the trials (1: the published Tables')")
+    parser.add_argument("--mean-wind", type=float, nargs=2, default=TABLE_MEAN_WIND, metavar=("UX", "UY"),
+                        help="mean wind U0 in m/s of every row's trials (default: the Table's 1 0); another one "
+                             "leaves the paper's columns out")
+    parser.add_argument("--wind-turn", type=float, nargs=2, default=None, metavar=("SECONDS", "DEGREES"),
+                        help="turn the mean wind by DEGREES (counter-clockwise) at SECONDS of every trial of every "
+                             "row (default: a steady wind, the Table's); leaves the paper's columns out")
     parser.add_argument("--workers", type=int, default=None, help="worker processes (default: one per core)")
     parser.add_argument("--keep", metavar="JSON", action="append", default=[],
-                        help="keep the rows of an earlier tables JSON (same --seed and --episodes) that this run "
-                             "does not evaluate, marked with the command that did (their models need not exist "
-                             "here); repeatable")
+                        help="keep the rows of an earlier tables JSON (same --seed, --episodes, --mean-wind and "
+                             "--wind-turn) that this run does not evaluate, marked with the command that did (their "
+                             "models need not exist here); repeatable")
     parser.add_argument("--notes", metavar="FILE", default=None,
                         help="Markdown paragraphs to print under the command (e.g. what each row is)")
     parser.add_argument("--out", default="results/tables.md", help="markdown output")
@@ -88,6 +96,8 @@ def extra_rows(args: argparse.Namespace) -> list:
 
 
 def run(args: argparse.Namespace) -> int:
+    from sb3_plume.cli.evaluate import wind_condition
+    from sb3_plume.experiments.evaluation import EvaluationConfig
     from sb3_plume.experiments.policies import MODEL_METHODS, PolicySpec
     from sb3_plume.experiments.tables import (
         check_kept_protocol,
@@ -99,11 +109,18 @@ def run(args: argparse.Namespace) -> int:
         write_tables,
     )
 
-    # Read the kept rows and the notes first: a bad file fails before any trial runs.
+    # Check the wind, read the kept rows and the notes first: a bad value or file fails before any trial runs.
     try:
+        condition = wind_condition(args.mean_wind, args.wind_turn, calm=False, zetas=tuple(args.zetas))
+        for zeta in args.zetas:  # each zeta's protocol: the turbulence, trials and workers
+            try:
+                EvaluationConfig(episodes=args.episodes, zeta=zeta, seed=args.seed, workers=args.workers,
+                                 **condition.settings()).validate()
+            except ValueError as exc:
+                raise ValueError(f"zeta {zeta:g}: {exc}") from exc
         kept = [run for path in args.keep for run in load_table_runs(path)]
         notes = Path(args.notes).read_text() if args.notes else None
-        check_kept_protocol(kept, tuple(args.zetas), args.episodes, args.seed)
+        check_kept_protocol(kept, tuple(args.zetas), args.episodes, args.seed, condition)
     except (ValueError, OSError) as exc:
         raise SystemExit(f"sb3_plume tables: {exc}") from None
     models = method_models(args)
@@ -115,15 +132,17 @@ def run(args: argparse.Namespace) -> int:
     for method in args.methods:
         if method not in MODEL_METHODS or method in models:
             PolicySpec(method, model_path=models.get(method)).check()
-    runs = regenerate_tables(models, tuple(args.methods), tuple(args.zetas), args.episodes, args.seed, args.workers)
+    runs = regenerate_tables(models, tuple(args.methods), tuple(args.zetas), args.episodes, args.seed, args.workers,
+                             condition=condition)
     if extras:
-        extra_runs = evaluate_extra_rows(extras, tuple(args.zetas), args.episodes, args.seed, args.workers)
+        extra_runs = evaluate_extra_rows(extras, tuple(args.zetas), args.episodes, args.seed, args.workers,
+                                         condition=condition)
         # Each zeta's extra rows follow that zeta's method rows.
         runs = [r for z in args.zetas for r in [*(r for r in runs if r.zeta == z),
                                                  *(r for r in extra_runs if r.zeta == z)]]
     if kept:
-        runs = keep_rows(runs, kept, tuple(args.zetas), args.episodes, args.seed)
+        runs = keep_rows(runs, kept, tuple(args.zetas), args.episodes, args.seed, condition)
     command = "sb3_plume " + " ".join(shlex.quote(a) for a in sys.argv[1:])
-    write_tables(runs, Path(args.out), Path(args.json) if args.json else None, command, notes)
-    print(tables_markdown(runs, command, notes))
+    write_tables(runs, Path(args.out), Path(args.json) if args.json else None, command, notes, condition)
+    print(tables_markdown(runs, command, notes, condition))
     return 0

@@ -38,6 +38,91 @@ SOURCE_MARGIN = 5.0
 
 
 @dataclass(frozen=True)
+class WindCondition:
+    """The wind a protocol's trials run in: the mean wind U0 (m/s) and, optionally, one turn of it during each trial.
+
+    :param mean_wind: U0 (m/s) at the start of each trial
+    :param wind_turn: None (a steady mean wind), or (seconds, degrees): U0 turns by ``degrees`` (counter-clockwise,
+        keeping its speed) when the robot's clock reaches ``seconds``, the env's ``episodes.wind_turn``
+    """
+
+    mean_wind: tuple[float, float] = TABLE_MEAN_WIND
+    wind_turn: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "mean_wind", tuple(float(v) for v in self.mean_wind))
+        if self.wind_turn is not None:
+            object.__setattr__(self, "wind_turn", tuple(float(v) for v in self.wind_turn))
+
+    @classmethod
+    def of(cls, config: EvaluationConfig) -> WindCondition:
+        """The wind of ``config``: its mean wind and the turn its ``env_kwargs["episodes"]`` asks for."""
+        episodes = config.env_kwargs.get("episodes")
+        turn = episodes.get("wind_turn") if isinstance(episodes, dict) else getattr(episodes, "wind_turn", None)
+        return cls(tuple(config.mean_wind), None if turn is None else tuple(turn))
+
+    @property
+    def is_table(self) -> bool:
+        """Whether this is the wind of the paper's Table protocol: a steady U0 = (1, 0) m/s."""
+        return self.mean_wind == TABLE_MEAN_WIND and self.wind_turn is None
+
+    def check_mean_wind(self, calm: bool = True, zetas: tuple[float, ...] = ()) -> None:
+        """``ValueError`` naming the mean wind unless each component is finite and in the simulator's range, and its
+        wind scheme stays stable in it at each of ``zetas``; with ``calm`` False a zero mean wind (no downwind
+        direction) is refused too."""
+        from sb3_plume.simulator import PlumeConfig
+
+        if len(self.mean_wind) != 2:
+            raise ValueError(f"mean_wind={self.mean_wind!r} must be two numbers (UX, UY) in m/s")
+        PlumeConfig(mean_wind=self.mean_wind)  # each component finite and in [-20, 20] m/s
+        if not calm and math.hypot(*self.mean_wind) == 0.0:
+            raise ValueError(f"mean_wind={self.mean_wind!r} has no direction: its speed must be above 0 m/s "
+                             "(each component in [-20, 20] m/s)")
+        for zeta in zetas:
+            try:
+                PlumeConfig(zeta=float(zeta), mean_wind=self.mean_wind)
+            except ValueError as exc:
+                try:
+                    PlumeConfig(zeta=float(zeta))
+                except ValueError:
+                    continue  # the turbulence itself is out of range: its own check says so
+                raise ValueError(f"mean_wind={self.mean_wind!r} is too strong for the simulator's wind scheme at "
+                                 f"zeta={zeta:g} ({exc})") from exc
+
+    def check_wind_turn(self) -> None:
+        """``ValueError`` naming the turn and its accepted range (the env's rule) unless it is None or valid."""
+        if self.wind_turn is None:
+            return
+        from sb3_plume.envs.config import EpisodeDistribution
+        from sb3_plume.simulator import PlumeConfig
+
+        EpisodeDistribution(wind_turn=self.wind_turn).validate(PlumeConfig())
+
+    def settings(self) -> dict[str, Any]:
+        """The :class:`EvaluationConfig` keywords of this wind: ``mean_wind``, and ``env_kwargs`` with the turn."""
+        settings: dict[str, Any] = {"mean_wind": self.mean_wind}
+        if self.wind_turn is not None:
+            settings["env_kwargs"] = {"episodes": {"wind_turn": self.wind_turn}}
+        return settings
+
+    def describe(self) -> str:
+        """In words: ``mean wind (0.7071, -0.7071) m/s, turned by +90 deg at 60 s`` or ``mean wind (1, 0) m/s,
+        steady``."""
+        text = f"mean wind ({self.mean_wind[0]:g}, {self.mean_wind[1]:g}) m/s"
+        if self.wind_turn is None:
+            return text + ", steady"
+        return text + f", turned by {self.wind_turn[1]:+g} deg at {self.wind_turn[0]:g} s"
+
+    def to_dict(self) -> dict[str, Any]:
+        turn = None if self.wind_turn is None else list(self.wind_turn)
+        return {"mean_wind": list(self.mean_wind), "wind_turn": turn}
+
+
+#: The wind of the paper's Table protocol: a steady U0 = (1, 0) m/s.
+TABLE_WIND = WindCondition()
+
+
+@dataclass(frozen=True)
 class EvaluationConfig:
     """Settings of one evaluation run. Lengths in m, times in s.
 
@@ -152,6 +237,13 @@ class EvaluationResult:
     trials: list[TrialRecord]
     #: trials whose plume diverged (outcome ``"diverged"``, counted as failures)
     diverged: int = 0
+    #: the turn of the mean wind in each trial, (seconds, degrees) (:class:`WindCondition`); None: a steady wind
+    wind_turn: tuple[float, float] | None = None
+
+    @property
+    def condition(self) -> WindCondition:
+        """The wind the trials ran in."""
+        return WindCondition(self.mean_wind, self.wind_turn)
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -368,5 +460,5 @@ def summarise(method: str, config: EvaluationConfig, records: list[TrialRecord],
         seeds=[r.seed for r in records], start=config.start, source=config.source,
         mean_wind=tuple(config.mean_wind), max_seconds=float(config.max_seconds), workers=workers,
         wall_seconds=round(wall_seconds, 3), trials=records,
-        diverged=sum(r.outcome == "diverged" for r in records),
+        diverged=sum(r.outcome == "diverged" for r in records), wind_turn=WindCondition.of(config).wind_turn,
     )

@@ -91,7 +91,12 @@ def table_lines(evaluation: dict[str, Any], method: str, model_path: str) -> lis
     if f"--{method} {model_path}" not in evaluation["command"]:
         raise ValueError(f"the tables JSON's command does not evaluate {model_path} as --{method} "
                          f"(command: {evaluation['command']})")
-    lines = [f"Table protocol (`{evaluation['command']}`):", "", "| zeta | success | mean time (s) | std (s) |",
+    from sb3_plume.experiments.evaluation import WindCondition
+
+    recorded = evaluation.get("condition") or {}  # files written before the tables had a wind option: the Table's
+    condition = WindCondition(tuple(recorded.get("mean_wind") or (1.0, 0.0)), recorded.get("wind_turn"))
+    protocol = "Table protocol" if condition.is_table else f"Table start and source in a {condition.describe()}"
+    lines = [f"{protocol} (`{evaluation['command']}`):", "", "| zeta | success | mean time (s) | std (s) |",
              "|---|---|---|---|"]
     for run in evaluation["runs"]:
         # The method's own rows (extra rows carry a label, and several seeds no single result).

@@ -2,7 +2,8 @@
 
 Every method goes through the one evaluation protocol of :mod:`sb3_plume.experiments.evaluation`; the
 learned methods need a model (a saved ``.zip`` or a weights-only export). The output puts our numbers
-next to the paper's.
+next to the paper's. The same trials can run in another wind (a :class:`WindCondition`: another mean wind, or one
+that turns during each trial); the output then names that wind and leaves the paper's numbers out.
 """
 
 from __future__ import annotations
@@ -17,7 +18,14 @@ from typing import Any
 
 from sb3_plume import pretrained
 from sb3_plume.experiments.aggregate import SeedStatistics, seed_statistics
-from sb3_plume.experiments.evaluation import EvaluationConfig, EvaluationResult, TrialRecord, evaluate
+from sb3_plume.experiments.evaluation import (
+    TABLE_WIND,
+    EvaluationConfig,
+    EvaluationResult,
+    TrialRecord,
+    WindCondition,
+    evaluate,
+)
 from sb3_plume.experiments.policies import MODEL_METHODS, NAVIGATOR_METHODS, PolicySpec, navigator_arguments
 
 #: Tables I (zeta = 2) and II (zeta = 5) of the paper: successes out of 100, mean and std search time (s).
@@ -108,7 +116,7 @@ def _summary_result(summary: dict[str, Any]) -> EvaluationResult:
         std_search_time=summary["std_search_time"], seeds=list(summary["seeds"]), start=pair(summary["start"]),
         source=pair(summary["source"]), mean_wind=pair(summary["mean_wind"]), max_seconds=float(summary["max_seconds"]),
         workers=int(summary["workers"]), wall_seconds=float(summary["wall_seconds"]), trials=_summary_trials(summary),
-        diverged=int(summary.get("diverged", 0)))
+        diverged=int(summary.get("diverged", 0)), wind_turn=pair(summary.get("wind_turn")))
 
 
 def load_table_runs(json_path: Path | str) -> list[TableRun]:
@@ -136,8 +144,10 @@ def load_table_runs(json_path: Path | str) -> list[TableRun]:
     return runs
 
 
-def check_kept_protocol(kept: list[TableRun], zetas: tuple[float, ...], episodes: int, seed: int) -> None:
-    """``ValueError`` unless every row of ``kept`` at one of ``zetas`` has this trial seed and trials per cell."""
+def check_kept_protocol(kept: list[TableRun], zetas: tuple[float, ...], episodes: int, seed: int,
+                        condition: WindCondition = TABLE_WIND) -> None:
+    """``ValueError`` unless every row of ``kept`` at one of ``zetas`` has this trial seed, trials per cell and wind
+    (``condition``; rows of files that do not record a turn ran in a steady wind)."""
     for run in kept:
         if run.zeta not in zetas:
             continue
@@ -145,17 +155,21 @@ def check_kept_protocol(kept: list[TableRun], zetas: tuple[float, ...], episodes
             if (result.seed, result.episodes) != (seed, episodes):
                 raise ValueError(f"kept row {run.row_name!r} (zeta = {run.zeta:g}) has trial seed {result.seed} and "
                                  f"{result.episodes} trials; this table has --seed {seed} and --episodes {episodes}")
+            if result.condition != condition:
+                raise ValueError(f"kept row {run.row_name!r} (zeta = {run.zeta:g}) ran in a "
+                                 f"{result.condition.describe()}; this table runs in a {condition.describe()} "
+                                 "(--mean-wind, --wind-turn)")
 
 
 def keep_rows(new: list[TableRun], kept: list[TableRun], zetas: tuple[float, ...], episodes: int,
-              seed: int) -> list[TableRun]:
+              seed: int, condition: WindCondition = TABLE_WIND) -> list[TableRun]:
     """Per zeta, the rows of ``kept`` in their order, each replaced by the row of ``new`` with the same name
     (re-evaluated in place), then the rows of ``new`` that ``kept`` does not hold.
 
     Kept rows must come from the same protocol (:func:`check_kept_protocol`).
     """
     fresh = {(r.row_name, r.zeta): r for r in new}
-    check_kept_protocol([r for r in kept if (r.row_name, r.zeta) not in fresh], zetas, episodes, seed)
+    check_kept_protocol([r for r in kept if (r.row_name, r.zeta) not in fresh], zetas, episodes, seed, condition)
     rows = []
     for zeta in zetas:
         names = set()
@@ -195,15 +209,17 @@ class ExtraRow:
 
 
 def evaluate_extra_rows(rows: list[ExtraRow], zetas: tuple[float, ...], episodes: int, seed: int,
-                        workers: int | None, progress: bool = True) -> list[TableRun]:
-    """One TableRun per row and zeta, each with the results of every model of the row."""
+                        workers: int | None, progress: bool = True,
+                        condition: WindCondition = TABLE_WIND) -> list[TableRun]:
+    """One TableRun per row and zeta, each with the results of every model of the row, in the wind ``condition``
+    (default: the Table's)."""
     runs = []
     for zeta in zetas:
         for row in rows:
             results = []
             for path in row.models:
                 config = EvaluationConfig(episodes=episodes, zeta=zeta, seed=seed, workers=workers, progress=progress,
-                                          keep_trajectories=False)
+                                          keep_trajectories=False, **condition.settings())
                 spec = (PolicySpec(row.method, kwargs=navigator_arguments(path, row.label, row.method))
                         if row.method in NAVIGATOR_METHODS else PolicySpec(row.method, model_path=path))
                 results.append(evaluate(spec, config, method=row.method))
@@ -254,8 +270,10 @@ def seed_aggregates(results: list[EvaluationResult]) -> dict[str, SeedStatistics
 def regenerate_tables(
     models: dict[str, str], methods: tuple[str, ...] = TABLE_METHODS, zetas: tuple[float, ...] = (2.0, 5.0),
     episodes: int = 100, seed: int = 0, workers: int | None = None, progress: bool = True,
+    condition: WindCondition = TABLE_WIND,
 ) -> list[TableRun]:
-    """Evaluate ``methods`` at each of ``zetas`` under the Table protocol.
+    """Evaluate ``methods`` at each of ``zetas`` under the Table protocol, in the wind ``condition`` (default: the
+    Table's).
 
     :param models: model path per learned method (``{"rtd3": "runs/rtd3/stage4/model.zip"}``); learned
         methods without one are skipped, with the reason recorded
@@ -268,7 +286,7 @@ def regenerate_tables(
                 continue
             spec = PolicySpec(method, model_path=models.get(method))
             config = EvaluationConfig(episodes=episodes, zeta=zeta, seed=seed, workers=workers, progress=progress,
-                                      keep_trajectories=False)
+                                      keep_trajectories=False, **condition.settings())
             runs.append(TableRun(method, zeta, evaluate(spec, config, method=method),
                                  models=[model_identity(method, models.get(method))]))
     return runs
@@ -301,42 +319,53 @@ def _cell(result: EvaluationResult | None, skipped: str | None) -> tuple[str, st
     return (f"{result.successes}/{result.episodes}", mean, std)
 
 
-def tables_markdown(runs: list[TableRun], command: str, notes: str | None = None) -> str:
+def tables_markdown(runs: list[TableRun], command: str, notes: str | None = None,
+                    condition: WindCondition = TABLE_WIND) -> str:
     """Markdown with one table per zeta: ours and the paper's, row by row.
 
     Rows kept from an earlier run (``kept_from``) are marked and their commands listed; ``notes`` (Markdown)
-    follows the command.
+    follows the command. In a wind ``condition`` other than the Table's, the title and the protocol line name that
+    wind and the paper's columns are left out (its trials ran in the Table's wind).
     """
-    lines = ["# Tables I-II, regenerated", "", f"Command: `{command}`", ""]
+    table = condition.is_table
+    title = "Tables I-II, regenerated" if table else "Tables I-II's trials in another wind (not the paper's protocol)"
+    lines = [f"# {title}", "", f"Command: `{command}`", ""]
     earlier = list(dict.fromkeys(r.kept_from for r in runs if r.kept_from is not None))
     if earlier:
-        lines += ["Rows marked [k] were kept from an earlier run with the same trial seed and trials (`--keep`), "
+        lines += ["Rows marked [k] were kept from an earlier run with the same trial seed, trials and wind (`--keep`), "
                   "evaluated by " + ("this command" if len(earlier) == 1 else "these commands") + ":", ""]
         lines += [f"- [k{k + 1}] `{text}`" if len(earlier) > 1 else f"- `{text}`" for k, text in enumerate(earlier)]
         lines.append("")
     if notes:
         lines += [notes.strip(), ""]
-    lines += ["Protocol: start (80, -40) m, source (20, 0) m, U0 = (1, 0) m/s, 400 s per trial. Mean and std "
-              "of the search time are over successful trials; the search time includes the zigzag pre-search.",
+    wind = "U0 = (1, 0) m/s" if table else condition.describe()
+    lines += [f"Protocol: start (80, -40) m, source (20, 0) m, {wind}, 400 s per trial. Mean and std "
+              "of the search time are over successful trials; the search time includes the zigzag pre-search."
+              + ("" if table else " The paper's columns are left out: its trials ran in a steady U0 = (1, 0) m/s."),
               ""]
+    header = "| method | success | mean time (s) | std (s) |" + (" paper: success | paper: mean | paper: std |"
+                                                              if table else "")
     for zeta in sorted({r.zeta for r in runs}):
-        title = "Table I (laminar)" if zeta == 2.0 else "Table II (turbulent)" if zeta == 5.0 else "Table"
-        lines += [f"## {title}, zeta = {zeta:g}", "", "| method | success | mean time (s) | std (s) | paper: success |"
-                  " paper: mean | paper: std |", "|---|---|---|---|---|---|---|"]
+        name = "Table I (laminar)" if zeta == 2.0 else "Table II (turbulent)" if zeta == 5.0 else "Table"
+        heading = f"{name}, zeta = {zeta:g}" if table else f"zeta = {zeta:g}" + {
+            2.0: " (Table I's, laminar)", 5.0: " (Table II's, turbulent)"}.get(zeta, "")
+        lines += [f"## {heading}", "", header, "|" + "---|" * (7 if table else 4)]
         for run in (r for r in runs if r.zeta == zeta):
             if run.seed_results is not None and len(run.seed_results) > 1:
                 ours = _seed_cell(run.seed_results, interval=run.seed_names is not None)
             else:
                 ours = _cell(run.result, run.skipped)
             paper = PAPER_TABLES.get(zeta, {}).get(run.method)
-            theirs = ("—", "—", "—") if paper is None else (f"{paper[0]}/100", f"{paper[1]:.2f}", f"{paper[2]:.2f}")
+            theirs = () if not table else ("—", "—", "—") if paper is None else (
+                f"{paper[0]}/100", f"{paper[1]:.2f}", f"{paper[2]:.2f}")
             name = run.row_name
             if run.kept_from is not None:
                 name += " [k]" if len(earlier) == 1 else f" [k{earlier.index(run.kept_from) + 1}]"
             lines.append(f"| {name} | " + " | ".join(ours + theirs) + " |")
             if run.seed_names is not None and run.seed_results is not None:
                 for seed_name, result in zip(run.seed_names, run.seed_results, strict=True):
-                    lines.append(f"| ↳ {seed_name} | " + " | ".join(_cell(result, None)) + " | — | — | — |")
+                    lines.append(f"| ↳ {seed_name} | " + " | ".join(_cell(result, None) + ("—",) * len(theirs))
+                                 + " |")
         lines.append("")
     return "\n".join(lines)
 
@@ -363,14 +392,15 @@ def _result_entry(result: EvaluationResult, model: dict[str, Any] | None) -> dic
 
 
 def write_tables(runs: list[TableRun], markdown_path: Path, json_path: Path | None, command: str,
-                 notes: str | None = None) -> None:
-    """Write the Markdown tables and, with ``json_path``, every row's summary, model and per-trial outcomes.
+                 notes: str | None = None, condition: WindCondition = TABLE_WIND) -> None:
+    """Write the Markdown tables and, with ``json_path``, the wind ``condition`` and every row's summary, model and
+    per-trial outcomes.
 
     A row of several models (seeds) keeps each model's identity and trials under ``seeds``; a row of one keeps
-    them beside its summary.
+    them beside its summary. Each summary records its mean wind and wind turn.
     """
     markdown_path.parent.mkdir(parents=True, exist_ok=True)
-    markdown_path.write_text(tables_markdown(runs, command, notes))
+    markdown_path.write_text(tables_markdown(runs, command, notes, condition))
     if json_path is not None:
         data: list[dict[str, Any]] = []
         for run in runs:
@@ -401,4 +431,5 @@ def write_tables(runs: list[TableRun], markdown_path: Path, json_path: Path | No
         from sb3_plume.experiments.provenance import cpu_name
 
         # The CPU of the rows this run evaluated (kept rows name the command that measured them).
-        json_path.write_text(compact_json({"command": command, "cpu": cpu_name(), "runs": data}) + "\n")
+        json_path.write_text(compact_json({"command": command, "cpu": cpu_name(), "condition": condition.to_dict(),
+                                           "runs": data}) + "\n")

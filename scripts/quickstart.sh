@@ -1,18 +1,34 @@
 #!/usr/bin/env bash
-# Set up .venv (CPU torch) and run the main job on shipped defaults: the best pure-RL recipe for recurrent TD3
-# (zoo_configs/rtd3_asymmetric_position.yml: the four-stage curriculum zeta = 2, 3, 4, 5, 8,500 episodes, an
-# asymmetric critic, a curriculum that keeps its replay buffer, the robot's position observed, random sources),
-# written to runs/quickstart, then its Table-protocol results beside the shipped agents (runs/quickstart/tables.md).
-# Extra arguments go to `sb3_plume train`: e.g. --config zoo_configs/rtd3.yml for the paper's own settings (4 x 10K
-# episodes, hours), --episodes 200 for a short run, --resume after an interruption.
+# Set up .venv (CPU torch) and run the main job on shipped defaults: the recipe of the default rtd3 agent,
+# end-to-end RecurrentTD3 for a wind from any direction, in two parts (~40 min on a 2-core CPU):
+#   1. zoo_configs/rtd3_wind_frame.yml: the tracker, the four-stage curriculum zeta = 2, 3, 4, 5 (8,500 episodes)
+#      with the wind from any direction, observed in the wind's frame, after the env's zigzag pre-search;
+#   2. zoo_configs/rtd3_wind_frame_search.yml: 6,000 episodes more from its weights, searching for the plume itself.
+# Then its compass-protocol results (8 wind directions x zeta 2, 5, 6) beside the shipped rtd3 agent and tuned
+# surge-cast, and its Table-protocol results beside the shipped agents (runs/quickstart/compass.md, tables.md).
+# Extra arguments go to both `sb3_plume train` calls: e.g. --seed 7, --resume after an interruption.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./scripts/setup.sh
 out=runs/quickstart
 start=$(date +%s)
-.venv/bin/sb3_plume train --algo rtd3 --config zoo_configs/rtd3_asymmetric_position.yml --stage all --output "$out" \
-    --eval-every 0 --eval-episodes 20 --no-progress "$@"
+train=(.venv/bin/sb3_plume train --eval-every 0 --eval-episodes 20 --no-progress)
+if [[ ! -f "$out/tracker/stage4/model.zip" ]]; then
+    "${train[@]}" --config zoo_configs/rtd3_wind_frame.yml --stage all --output "$out/tracker" "$@"
+fi
+if [[ ! -f "$out/search/stage1/model.zip" ]]; then
+    part2=()  # --resume only once part 2 has begun (a resume of nothing is refused)
+    for arg in "$@"; do [[ "$arg" == --resume && ! -d "$out/search" ]] || part2+=("$arg"); done
+    "${train[@]}" --config zoo_configs/rtd3_wind_frame_search.yml --stage 1 --warmup-fraction 0.025 \
+        --init-from "$out/tracker/stage4/model.zip" --output "$out/search" --seed 100 "${part2[@]}"
+fi
 echo "training took $(( ($(date +%s) - start) / 60 )) min"
-.venv/bin/sb3_plume tables --methods rtd3 dagger --extra "This run (quick start)=rtd3:$out/stage4/model.zip" \
+model="$out/search/stage1/model.zip"
+tuned='{"wall_margin": 6, "lost_time": 3, "overshoot_cast": 0.35, "first_cast_upwind": 0.5, "max_casts": 8}'
+.venv/bin/sb3_plume validate --compass "$model" pretrained:rtd3_wind_frame_plume "$tuned" \
+    --method rtd3 --method rtd3 --method surge-cast --out "$out/compass.md" >/dev/null
+sed -n '/^## Successes per wind direction/,/^## zeta = 2/p' "$out/compass.md" | sed '$d'
+sed -n '/minus each other method/,$p' "$out/compass.md"
+.venv/bin/sb3_plume tables --methods rtd3 rtd3-residual dagger --extra "This run (quick start)=rtd3:$model" \
     --seed 1 --out "$out/tables.md" --json "$out/tables.json" 2>/dev/null | sed -n '/^## Table/,$p'
-echo "total $(( ($(date +%s) - start) / 60 )) min; the shipped agents' full tables: results/tables.md"
+echo "total $(( ($(date +%s) - start) / 60 )) min; the shipped agents' full results: results/compass.md, results/tables.md"

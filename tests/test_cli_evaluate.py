@@ -73,11 +73,12 @@ def test_evaluate_without_model_uses_the_shipped_agent(tmp_path):
     proc = run_cli("evaluate", "--method", "rtd3", "--episodes", "1", "--max-steps", "30", "--workers", "1",
                    "--no-progress", "--json", str(out))
     assert proc.returncode == 0, proc.stderr
-    assert "using the shipped agent pretrained:rtd3_plume" in proc.stderr  # the end-to-end RL agent
+    assert "using the shipped agent pretrained:rtd3_wind_frame_plume" in proc.stderr  # the end-to-end RL agent
     assert json.loads(out.read_text())["episodes"] == 1
 
 
-@pytest.mark.parametrize(("method", "agent"), [("rtd3", "rtd3_plume"), ("rtd3-residual", "rtd3_residual_plume"),
+@pytest.mark.parametrize(("method", "agent"), [("rtd3", "rtd3_wind_frame_plume"),
+                                               ("rtd3-residual", "rtd3_residual_plume"),
                                                ("dagger", "rtd3_dagger_plume")])
 def test_each_learned_method_resolves_to_its_own_shipped_agent(method, agent):
     """``--method rtd3`` is the paper's method, end-to-end RL; ``--method rtd3-residual`` the RL correction of

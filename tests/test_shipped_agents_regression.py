@@ -38,11 +38,15 @@ RECORD = json.loads((RESULTS / "agent_trials_before.json").read_text())
 #: The published trial seed of the Tables.
 TABLE_SEED = 1
 #: The method that loads each shipped agent.
-METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_residual_plume": "rtd3-residual", "rtd3_dagger_plume": "dagger",
+METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_wind_frame_plume": "rtd3", "rtd3_residual_plume": "rtd3-residual",
+             "rtd3_dagger_plume": "dagger",
              "rtd3_dagger_plume_zeta2to5": "dagger", "rdpg_plume": "rdpg", "td3_plume": "td3"}
 #: Each agent's row in results/tables.json (its name in the Markdown table): its method's label.
 PUBLISHED_ROW = {name: METHOD_NAMES[METHOD_OF[name]]
-                 for name in ("rtd3_plume", "rtd3_residual_plume", "rtd3_dagger_plume", "rdpg_plume", "td3_plume")}
+                 for name in ("rtd3_wind_frame_plume", "rtd3_residual_plume", "rtd3_dagger_plume", "rdpg_plume",
+                              "td3_plume")}
+#: rtd3_plume (the paper's task) is not the default rtd3 agent: its row is an --extra row of results/tables.md.
+PUBLISHED_ROW["rtd3_plume"] = "Recurrent TD3 on the paper's task (rtd3_plume: wind along +x, compass frame)"
 #: The CPU that measured every row of results/tables.json (its ``cpu``, as cpu_name() spells it).
 TABLES_CPU = json.loads((RESULTS / "tables.json").read_text())["cpu"]
 #: Two-sided binomial tail below which a success count is not a draw of the reference rate.

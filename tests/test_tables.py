@@ -97,7 +97,8 @@ def test_default_tables_have_one_row_per_method_with_its_shipped_agent_and_label
     args = tables_args()
     assert args.methods[:5] == list(TABLE_METHODS)  # the paper's rows first, in its order
     assert args.methods.index("rtd3-residual") > args.methods.index("rtd3")
-    assert method_models(args) == {"rtd3": "pretrained:rtd3_plume", "rtd3-residual": "pretrained:rtd3_residual_plume",
+    assert method_models(args) == {"rtd3": "pretrained:rtd3_wind_frame_plume",
+                                   "rtd3-residual": "pretrained:rtd3_residual_plume",
                                    "dagger": "pretrained:rtd3_dagger_plume", "td3": "pretrained:td3_plume",
                                    "rdpg": "pretrained:rdpg_plume"}
     names = [TableRun(m, 2.0, None).row_name for m in args.methods] + [row.label for row in extra_rows(args)]
@@ -107,7 +108,8 @@ def test_default_tables_have_one_row_per_method_with_its_shipped_agent_and_label
     assert "RL residual on surge-cast" in METHOD_NAMES["rtd3-residual"] and "no RL" in METHOD_NAMES["dagger"]
     # --rtd3-residual PATH replaces that row's model only; a method left out has no model and no row.
     args = tables_args("--methods", "rtd3", "rtd3-residual", "--rtd3-residual", "runs/r/stage1/model.zip")
-    assert method_models(args) == {"rtd3": "pretrained:rtd3_plume", "rtd3-residual": "runs/r/stage1/model.zip"}
+    assert method_models(args) == {"rtd3": "pretrained:rtd3_wind_frame_plume",
+                                   "rtd3-residual": "runs/r/stage1/model.zip"}
     assert extra_rows(args) == []
     only = tables_args("--methods", "rtd3-residual")
     assert method_models(only) == {"rtd3-residual": "pretrained:rtd3_residual_plume"}
@@ -127,7 +129,7 @@ def test_rtd3_and_rtd3_residual_rows_are_their_agents_with_their_labels(tmp_path
     assert [row.split(" | ")[0] for row in rows] == ["| Recurrent TD3", "| " + METHOD_NAMES["rtd3-residual"]]
     assert rows[0].endswith("| 100/100 | 101.05 | 36.04 |") and rows[1].endswith("| — | — | — |")
     data = json.loads(js.read_text())["runs"]
-    assert [(r["method"], r["model"]["model"]) for r in data] == [("rtd3", "pretrained:rtd3_plume"),
+    assert [(r["method"], r["model"]["model"]) for r in data] == [("rtd3", "pretrained:rtd3_wind_frame_plume"),
                                                                    ("rtd3-residual", "pretrained:rtd3_residual_plume")]
     assert all("label" not in r for r in data)  # the method's own label, no special case
 

@@ -17,9 +17,11 @@ from pathlib import Path
 PREFIX = "pretrained:"
 _ROOT = Path(__file__).resolve().parent
 #: The shipped agent each learned method uses when no model is named (``sb3_plume evaluate --method rtd3``):
-#: ``rtd3`` is RecurrentTD3 trained end to end by RL (the paper's method), ``rtd3-residual`` RecurrentTD3 trained by
-#: RL as a correction of a hand-coded surge-cast navigator, ``dagger`` the RecurrentTD3 actor taught by DAgger (no RL).
-DEFAULT_AGENTS: dict[str, str] = {"rtd3": "rtd3_plume", "rtd3-residual": "rtd3_residual_plume",
+#: ``rtd3`` is RecurrentTD3 trained end to end by RL (the paper's method) for a wind from any direction
+#: (``rtd3_wind_frame_plume``; ``rtd3_plume`` is the paper's task, the wind along +x), ``rtd3-residual`` RecurrentTD3
+#: trained by RL as a correction of a hand-coded surge-cast navigator, ``dagger`` the RecurrentTD3 actor taught by
+#: DAgger (no RL).
+DEFAULT_AGENTS: dict[str, str] = {"rtd3": "rtd3_wind_frame_plume", "rtd3-residual": "rtd3_residual_plume",
                                   "dagger": "rtd3_dagger_plume", "rdpg": "rdpg_plume", "td3": "td3_plume"}
 
 

@@ -17,10 +17,16 @@ if [[ ! -f "$out/tracker/stage4/model.zip" ]]; then
     "${train[@]}" --config zoo_configs/rtd3_wind_frame.yml --stage all --output "$out/tracker" "$@"
 fi
 if [[ ! -f "$out/search/stage1/model.zip" ]]; then
-    part2=()  # --resume only once part 2 has begun (a resume of nothing is refused)
-    for arg in "$@"; do [[ "$arg" == --resume && ! -d "$out/search" ]] || part2+=("$arg"); done
+    # Part 2 takes seed 100 + part 1's (new episodes from the same weights); --resume only once it has begun (a
+    # resume of nothing is refused).
+    part2=() seed=0 previous=
+    for arg in "$@"; do
+        if [[ "$previous" == --seed ]]; then seed=$arg; unset 'part2[-1]'
+        elif [[ "$arg" != --resume || -d "$out/search" ]]; then part2+=("$arg"); fi
+        previous=$arg
+    done
     "${train[@]}" --config zoo_configs/rtd3_wind_frame_search.yml --stage 1 --warmup-fraction 0.025 \
-        --init-from "$out/tracker/stage4/model.zip" --output "$out/search" --seed 100 "${part2[@]}"
+        --init-from "$out/tracker/stage4/model.zip" --output "$out/search" --seed $((100 + seed)) "${part2[@]}"
 fi
 echo "training took $(( ($(date +%s) - start) / 60 )) min"
 model="$out/search/stage1/model.zip"

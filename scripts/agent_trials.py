@@ -21,11 +21,7 @@ from pathlib import Path
 from sb3_plume.experiments.evaluation import EvaluationConfig, evaluate
 from sb3_plume.experiments.policies import PolicySpec
 from sb3_plume.experiments.provenance import cpu_name
-
-#: The method that loads each shipped agent.
-METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_wind_frame_plume": "rtd3", "rtd3_residual_plume": "rtd3-residual",
-             "rtd3_dagger_plume": "dagger",
-             "rtd3_dagger_plume_zeta2to5": "dagger", "rdpg_plume": "rdpg", "td3_plume": "td3"}
+from sb3_plume.pretrained import AGENT_METHODS as METHOD_OF  # the method that loads each shipped agent
 
 
 def trial_records(name: str, zeta: float, episodes: int, seed: int, workers: int) -> list[dict]:

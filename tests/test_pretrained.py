@@ -21,9 +21,7 @@ def test_at_least_one_agent_is_shipped_with_its_manifest_and_readme():
 
 
 #: The method that loads each shipped agent in the evaluation.
-METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_wind_frame_plume": "rtd3", "rtd3_residual_plume": "rtd3-residual",
-             "rtd3_dagger_plume": "dagger",
-             "rtd3_dagger_plume_zeta2to5": "dagger", "rdpg_plume": "rdpg", "td3_plume": "td3"}
+METHOD_OF = pretrained.AGENT_METHODS
 
 
 def test_every_shipped_agent_has_a_method():

@@ -38,9 +38,7 @@ RECORD = json.loads((RESULTS / "agent_trials_before.json").read_text())
 #: The published trial seed of the Tables.
 TABLE_SEED = 1
 #: The method that loads each shipped agent.
-METHOD_OF = {"rtd3_plume": "rtd3", "rtd3_wind_frame_plume": "rtd3", "rtd3_residual_plume": "rtd3-residual",
-             "rtd3_dagger_plume": "dagger",
-             "rtd3_dagger_plume_zeta2to5": "dagger", "rdpg_plume": "rdpg", "td3_plume": "td3"}
+METHOD_OF = pretrained.AGENT_METHODS
 #: Each agent's row in results/tables.json (its name in the Markdown table): its method's label.
 PUBLISHED_ROW = {name: METHOD_NAMES[METHOD_OF[name]]
                  for name in ("rtd3_wind_frame_plume", "rtd3_residual_plume", "rtd3_dagger_plume", "rdpg_plume",

@@ -23,6 +23,11 @@ _ROOT = Path(__file__).resolve().parent
 #: DAgger (no RL).
 DEFAULT_AGENTS: dict[str, str] = {"rtd3": "rtd3_wind_frame_plume", "rtd3-residual": "rtd3_residual_plume",
                                   "dagger": "rtd3_dagger_plume", "rdpg": "rdpg_plume", "td3": "td3_plume"}
+#: The method that loads each shipped agent (and names its rows); each default agent's is the method it is the
+#: default of (a test checks both maps against each other and against the folders).
+AGENT_METHODS: dict[str, str] = {"rtd3_plume": "rtd3", "rtd3_wind_frame_plume": "rtd3",
+                                 "rtd3_residual_plume": "rtd3-residual", "rtd3_dagger_plume": "dagger",
+                                 "rtd3_dagger_plume_zeta2to5": "dagger", "rdpg_plume": "rdpg", "td3_plume": "td3"}
 
 
 def available() -> list[str]:

@@ -165,6 +165,23 @@ def test_tables_json_keeps_each_rows_trials_and_model_and_keep_carries_them(tmp_
         assert {k: v for k, v in again[name].items() if k != "kept_from"} == row, name
 
 
+def test_a_row_of_one_named_seed_keeps_its_name_and_trial_seeds_through_the_json(tmp_path):
+    """A --runs folder of one seed: its row's JSON keeps the seed's name beside the summary's trial seeds, and a
+    --keep of that file gives back the "↳ seed 3" line."""
+    from sb3_plume.experiments.evaluation import EvaluationConfig
+    from sb3_plume.experiments.tables import TableRun, load_table_runs, tables_markdown, write_tables
+
+    result = fake_result("rtd3", EvaluationConfig(episodes=1, seed=1), "found")
+    row = TableRun("rtd3", 2.0, result, label="Recurrent TD3, 1 seed", seed_results=[result], seed_names=["seed 3"])
+    md, js = tmp_path / "t.md", tmp_path / "t.json"
+    write_tables([row], md, js, "cmd")
+    entry = json.loads(js.read_text())["runs"][0]
+    assert entry["seed_name"] == "seed 3" and entry["seeds"] == [7]  # the trial's seed, not overwritten
+    (kept,) = load_table_runs(js)
+    assert kept.seed_names == ["seed 3"] and kept.seed_results[0].seeds == [7] and kept.result.seeds == [7]
+    assert "| ↳ seed 3 |" in tables_markdown([kept], "cmd") and "| ↳ seed 3 |" in md.read_text()
+
+
 # ---------------------------------------------------------------------- another wind: --mean-wind, --wind-turn
 TURN = (60.0, 90.0)
 DIAGONAL = ("0.7071", "-0.7071")

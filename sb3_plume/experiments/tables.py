@@ -134,6 +134,8 @@ def load_table_runs(json_path: Path | str) -> list[TableRun]:
             seed_results = None if seeds is None else [_summary_result(s) for s in seeds]
             seed_names = None if seeds is None or "name" not in seeds[0] else [s["name"] for s in seeds]
             result = _summary_result(entry) if "successes" in entry else None
+            if "seed_name" in entry:  # a row of one named model (a --runs folder of one seed)
+                seed_results, seed_names = [result], [entry["seed_name"]]
             models = [entry.get("model")] if seeds is None or len(seeds) == 1 else [s.get("model") for s in seeds]
             runs.append(TableRun(entry["method"], float(entry["zeta"]), result, entry.get("skipped"),
                                  entry.get("label"), seed_results, seed_names,
@@ -410,15 +412,15 @@ def write_tables(runs: list[TableRun], markdown_path: Path, json_path: Path | No
             if run.kept_from is not None:
                 entry["kept_from"] = run.kept_from
             models = run.models or [None] * len(run.seed_results or [run.result])
-            if run.seed_results is not None:
-                several = len(run.seed_results) > 1
+            if run.seed_results is not None and len(run.seed_results) == 1:
+                # One model: its summary, model and trials are the row's own, below ("seeds" there is the trial
+                # seeds of the summary), and its name sits beside them.
+                if run.seed_names is not None:
+                    entry["seed_name"] = run.seed_names[0]
+            elif run.seed_results is not None:
                 entry["seeds"] = []
                 for k, result in enumerate(run.seed_results):
-                    if several:
-                        summary = _result_entry(result, models[k])
-                    else:  # its model and trials are the row's own, below
-                        summary = result.to_dict()
-                        summary.pop("trials")
+                    summary = _result_entry(result, models[k])
                     if run.seed_names is not None:
                         summary["name"] = run.seed_names[k]
                     entry["seeds"].append(summary)

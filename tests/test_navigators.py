@@ -34,6 +34,36 @@ def test_finds_source_in_laminar_plume(method):
     assert record.success, record
 
 
+def _state(obj) -> dict:
+    """An object's attributes, nested navigators expanded, arrays as lists: what reset has to restore."""
+    out = {}
+    for key, value in vars(obj).items():
+        if hasattr(value, "__dict__") and not callable(value):
+            out[key] = _state(value)
+        else:
+            out[key] = value.tolist() if isinstance(value, np.ndarray) else value
+    return out
+
+
+@pytest.mark.parametrize("method", ["zigzag", "moth", "surge-cast", "bayesian", "infotaxis"])
+def test_reset_leaves_no_state_of_the_trial_before(method):
+    """After a trial that surged to the upwind wall and cast, reset gives the state of a navigator that never ran:
+    a trial's outcome depends on its seed only, not on the trials its evaluation worker ran before (surge-cast kept
+    its cast side, and one compass trial came out differently with one and with two workers)."""
+    tuned = {"wall_margin": 6, "lost_time": 3, "overshoot_cast": 0.35, "first_cast_upwind": 0.5, "max_casts": 8}
+    kwargs = tuned if method == "surge-cast" else {}
+    config = EvaluationConfig(episodes=1, zeta=1.0, start=(60.0, -20.0), source=(8.0, 0.0), max_seconds=120.0,
+                              keep_trajectories=False)
+    used = NavigatorPolicy(build_navigator(method, **kwargs))
+    run_trial(laminar_env(), used, config, index=0, seed=3)
+    env = laminar_env()
+    obs, info = env.reset(seed=4, options={"start": (30.0, 10.0)})
+    fresh = NavigatorPolicy(build_navigator(method, **kwargs))
+    used.reset(obs, info)
+    fresh.reset(obs, info)
+    assert _state(used.navigator) == _state(fresh.navigator)
+
+
 def test_navigators_never_read_the_source():
     info = {"position": np.array([60.0, -20.0]), "heading": 0.0, "wind": np.array([1.0, 0.0]),
             "concentration": 0.0, "detected": True, "time": 0.0, "time_since_detection": 0.0,

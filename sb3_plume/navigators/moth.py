@@ -101,6 +101,7 @@ class MothNavigator(Navigator):
         self.side = 1
         self.memory = []
         self._waypoints = []
+        self._waypoint_since = 0.0  # read only while waypoints are set: reset for a clean state, not behaviour
         self.last_detection_point = np.asarray(info["position"], dtype=float).copy()
 
     def heading(self, info: dict[str, Any]) -> float:

@@ -107,6 +107,10 @@ class SurgeCastNavigator(Navigator):
         self.zigzag.reset(info)
         self.tracking = False
         self._cast = 0
+        self._cast_end = 0.0
+        # The side of the casts too: a loss at the upwind wall starts casting without choosing it, and a side left
+        # from the trial before made a trial's outcome depend on which trials its worker had run.
+        self._side = 1
         self._overshot = False
 
     def heading(self, info: dict[str, Any]) -> float:

@@ -37,8 +37,9 @@ TASKS = {
     "PendulumNoVel-v1": {"default": 4000},
     "MountainCarContinuousNoVel-v0": {"default": 10000, "ppo_lstm": 30000},
 }
-#: rl-zoo3's train for ppo_lstm, sb3_plume.zoo's for the others (an algo added here needs its zoo_configs sections).
-ALGOS = ("rtd3", "ppo_lstm")
+#: rl-zoo3's train for ppo_lstm, sb3_plume.zoo's for the others; an algo of this package runs on the tasks its
+#: zoo_configs/<algo>.yml has a section for (rdpg: Pendulum only), ppo_lstm on every task (the Zoo ships them).
+ALGOS = ("rtd3", "rdpg", "ppo_lstm")
 #: Deterministic evaluation episodes of every final model (the same for every row).
 EVAL_EPISODES = 10
 #: Episodes per point of the learning curves.
@@ -60,6 +61,18 @@ def train_command(algo: str, env_id: str, seed: int, folder: Path, n_timesteps: 
     return [sys.executable, *entry, "--algo", algo, "--env", env_id, "--seed", str(seed), "-f", str(folder),
             "--eval-freq", str(curve_every), "--eval-episodes", str(CURVE_EPISODES),
             "--n-eval-envs", "1", "--num-threads", "1", *budget]
+
+
+def has_section(algo: str, env_id: str) -> bool:
+    """Whether the benchmark runs ``algo`` on ``env_id``: ppo_lstm everywhere, this package's algos where their
+    zoo config has the task's section."""
+    if algo == "ppo_lstm":
+        return True
+    import yaml
+
+    from sb3_plume.experiments.settings import CONFIG_DIR
+
+    return env_id in (yaml.safe_load((CONFIG_DIR / f"{algo}.yml").read_text()) or {})
 
 
 def run_folder(runs: Path, algo: str, env_id: str, seed: int) -> Path:
@@ -195,8 +208,8 @@ def write_outputs(records: list[dict], runs: Path, out: Path, command: str) -> N
               f"`{REGENERATE}` (every recorded run; this file written by `{command}`; CPU: {', '.join(cpus)}; "
               f"one core per run). "
               f"Each row: {EVAL_EPISODES} deterministic episodes per seed of the final model, replayed as rl-zoo3's "
-              f"enjoy builds its env, pooled over the seeds; rtd3 with zoo_configs/rtd3.yml, ppo_lstm "
-              f"with the Zoo's shipped hyperparameters, each at its config's n_timesteps. Wall time: training "
+              f"enjoy builds its env, pooled over the seeds; rtd3 and rdpg with zoo_configs/rtd3.yml and rdpg.yml, "
+              f"ppo_lstm with the Zoo's shipped hyperparameters, each at its config's n_timesteps. Wall time: training "
               f"(with its {CURVE_EPISODES}-episode curve evaluations), per run in seed order.\n\n")
     out.with_suffix(".md").write_text(header + markdown_table(rows))
     curve_data = curves(records, runs)
@@ -221,7 +234,7 @@ def main(argv: list[str] | None = None) -> None:
     # Tasks outer, then seeds: a benchmark cut short has whole tasks done, and every algo at its first seeds.
     for env_id in args.tasks:
         for seed in args.seeds:
-            for algo in args.algos:
+            for algo in filter(lambda a: has_section(a, env_id), args.algos):
                 folder = run_folder(args.runs, algo, env_id, seed)
                 if (folder / RECORD).is_file():
                     continue

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from benchmarks.zoo_memory_tasks import COLUMNS, markdown_table, table_rows
+from benchmarks.zoo_memory_tasks import COLUMNS, has_section, markdown_table, table_rows
 
 
 def run(algo: str, seed: int, rewards: list[float]) -> dict:
@@ -26,3 +26,9 @@ def test_the_table_has_the_zoo_columns_and_pools_the_seeds_episodes() -> None:
     assert COLUMNS == ("algo", "env_id", "mean_reward", "std_reward", "n_timesteps", "eval_timesteps", "eval_episodes")
     assert first.split("|")[1:8] == ["rtd3", "PendulumNoVel-v1", "-160.0", "40.0", "20000", "800", "4"]
     assert second.split("|")[3] == "-200.0"
+
+
+def test_each_algo_runs_on_the_tasks_its_zoo_config_has_a_section_for() -> None:
+    assert has_section("rtd3", "PendulumNoVel-v1") and has_section("rtd3", "MountainCarContinuousNoVel-v0")
+    assert has_section("rdpg", "PendulumNoVel-v1") and not has_section("rdpg", "MountainCarContinuousNoVel-v0")
+    assert has_section("ppo_lstm", "MountainCarContinuousNoVel-v0")  # the Zoo's own hyperparameters

@@ -26,3 +26,25 @@ sb3_plume/PlumeTracking-v0:
   # rl-zoo3 only: ~1K episodes of random actions (10% of a stage); `sb3_plume train` counts the warm-up
   # in episodes (--warmup-fraction 0.1) and ignores this value.
   learning_starts: 145000
+
+# rl-zoo3's velocity-masked Pendulum (rl_zoo3.import_envs: the angular velocity reads 0), with the POMDP preset of
+# zoo_configs/rtd3.yml's PendulumNoVel-v1 section: the same networks, windows, update ratio and budget, RDPG's one
+# critic and no target smoothing. Trained with `python -m sb3_plume.zoo train --algo rdpg --env PendulumNoVel-v1`;
+# benchmarked in results/zoo_memory_tasks.md (research/findings/zoo_memory_tasks.md).
+PendulumNoVel-v1:
+  n_timesteps: !!float 2e4     # rtd3's budget here (the Zoo's td3 budget on Pendulum-v1)
+  policy: MlpLstmPolicy
+  policy_kwargs: "dict(features_dim=64, rnn_hidden_size=64, net_arch=[64, 64], max_grad_norm=None)"
+  learning_rate: !!float 1e-3
+  gamma: 0.98
+  buffer_size: 200000
+  batch_size: 64               # windows per update
+  sequence_length: 32
+  burn_in: 8
+  train_freq: [1, "episode"]
+  gradient_steps: -1           # as many gradient steps as env steps collected
+  learning_starts: 1000
+  reuse_critic_memory: true
+  autocast: auto
+  noise_type: normal
+  noise_std: 0.1

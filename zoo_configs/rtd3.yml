@@ -72,10 +72,11 @@ PendulumNoVel-v1: &memory-task
 # in the first episodes; one gradient step per 4 env steps keeps the 999-step episodes affordable.
 MountainCarContinuousNoVel-v0:
   <<: *memory-task
-  n_timesteps: !!float 5e4     # at most the Zoo's 3e5 for ppo_lstm
+  n_timesteps: !!float 3e5     # the Zoo's 3e5 for ppo_lstm
   gamma: 0.99
   buffer_size: 300000
-  gradient_steps_per_episode: 250  # per 999-step episode: ~1 update per 4 env steps
+  train_freq: [200, "step"]    # 50 gradient steps per 200 env steps: one update per 4 env steps, however long
+  gradient_steps: 50           # the episodes (a car that reaches the flag ends its episode in ~100-200 steps)
   learning_starts: 1000         # one episode of uniform actions: the OU noise explores better than they do
   noise_type: ornstein-uhlenbeck
   noise_std: 0.5

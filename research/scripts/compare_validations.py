@@ -1,12 +1,15 @@
 """Paired difference in successes between two entries of ``sb3_plume validate`` JSONs run on the same trials.
 
-    python research/scripts/compare_validations.py A.json MODEL_A B.json MODEL_B [--first N] [--by-zeta]
+    python research/scripts/compare_validations.py A.json MODEL_A B.json MODEL_B [--first N] [--by-zeta] [--by-wind]
 
 Both runs must share the protocol (cells, trials, trial seed); each entry's per-trial outcomes are paired trial by
 trial, and the difference (A - B) is printed with its 95 % paired bootstrap interval (sb3_plume.experiments.aggregate).
 ``--first N`` pairs the first N trials of every cell only: a run with N trials per cell shares its trials with a longer
 run from the same trial seed (trial i of a cell has seed ``seed + i`` whatever the count), so the two can be compared.
-``--by-zeta`` also prints the difference over the cells of each turbulence (the cells named "zeta = Z", with any wind).
+``--by-zeta`` also prints the difference over the cells of each turbulence (the cells named "zeta = Z", with any wind),
+``--by-wind`` over the cells of each wind direction (a compass run's "zeta = Z, wind +A deg").
+A MODEL may name several entries, comma-separated (the seeds of one recipe): each trial's outcome is then the number
+of them that succeeded, so two recipes of three seeds each compare trial by trial over the same trials.
 """
 
 from __future__ import annotations
@@ -20,8 +23,12 @@ from sb3_plume.experiments.aggregate import paired_difference
 
 
 def cell_outcomes(path: str, model: str, first: int | None = None) -> dict[str, list[int]]:
-    """Per-trial outcomes of ``model``'s entry, cell by cell (the first ``first`` of each cell)."""
+    """Per-trial outcomes of ``model``'s entry, cell by cell (the first ``first`` of each cell); for several models
+    (comma-separated), per trial the number of them that succeeded."""
     data = json.loads(Path(path).read_text())
+    if "," in model:
+        parts = [cell_outcomes(path, name, first) for name in model.split(",")]
+        return {cell: [sum(trial) for trial in zip(*(p[cell] for p in parts), strict=True)] for cell in parts[0]}
     entry = next((e for e in data["models"] if e["model"] == model), None)
     if entry is None:
         raise SystemExit(f"{path}: no model {model!r}; it holds {[e['model'] for e in data['models']]}")
@@ -36,6 +43,11 @@ def cell_outcomes(path: str, model: str, first: int | None = None) -> dict[str, 
 def zeta_of(cell: str) -> str:
     """'zeta = 5, wind +20 deg' -> 'zeta = 5'."""
     return cell.split(",")[0].strip()
+
+
+def wind_of(cell: str) -> str:
+    """'zeta = 5, wind +45 deg' -> 'wind +45 deg'; 'zeta = 5' (the mean wind unturned) -> 'wind +0 deg'."""
+    return cell.split(",")[1].strip() if "," in cell else "wind +0 deg"
 
 
 def difference_line(label: str, a: list[int], b: list[int]) -> str:
@@ -58,6 +70,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("model_b")
     parser.add_argument("--first", type=whole_number, help="pair the first N trials of every cell only")
     parser.add_argument("--by-zeta", action="store_true", help="also the difference per turbulence")
+    parser.add_argument("--by-wind", action="store_true", help="also the difference per wind direction")
     args = parser.parse_args(argv)
     a = cell_outcomes(args.a_json, args.model_a, args.first)
     b = cell_outcomes(args.b_json, args.model_b, args.first)
@@ -66,10 +79,11 @@ def main(argv: list[str] | None = None) -> int:
                          f"({sum(map(len, b.values()))})")
     print(difference_line(f"{args.model_a} - {args.model_b}", [o for v in a.values() for o in v],
                           [o for v in b.values() for o in v]))
-    if args.by_zeta:
-        for zeta in dict.fromkeys(zeta_of(cell) for cell in a):
-            cells = [cell for cell in a if zeta_of(cell) == zeta]
-            print(difference_line(f"  {zeta}", [o for c in cells for o in a[c]], [o for c in cells for o in b[c]]))
+    for wanted, group_of in ((args.by_zeta, zeta_of), (args.by_wind, wind_of)):
+        if wanted:
+            for group in dict.fromkeys(group_of(cell) for cell in a):
+                cells = [cell for cell in a if group_of(cell) == group]
+                print(difference_line(f"  {group}", [o for c in cells for o in a[c]], [o for c in cells for o in b[c]]))
     return 0
 
 

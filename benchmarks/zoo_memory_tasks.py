@@ -64,15 +64,13 @@ def train_command(algo: str, env_id: str, seed: int, folder: Path, n_timesteps: 
 
 
 def has_section(algo: str, env_id: str) -> bool:
-    """Whether the benchmark runs ``algo`` on ``env_id``: ppo_lstm everywhere, this package's algos where their
-    zoo config has the task's section."""
+    """Whether the benchmark runs ``algo`` on ``env_id``: ppo_lstm everywhere, this package's algos where the zoo
+    config that ``python -m sb3_plume.zoo train`` reads has hyperparameters for the task."""
     if algo == "ppo_lstm":
         return True
-    import yaml
+    from sb3_plume.zoo import missing_section, zoo_arguments
 
-    from sb3_plume.experiments.settings import CONFIG_DIR
-
-    return env_id in (yaml.safe_load((CONFIG_DIR / f"{algo}.yml").read_text()) or {})
+    return missing_section(zoo_arguments("train", ["--algo", algo, "--env", env_id])) is None
 
 
 def run_folder(runs: Path, algo: str, env_id: str, seed: int) -> Path:
@@ -233,8 +231,9 @@ def main(argv: list[str] | None = None) -> None:
     args = parser.parse_args(argv)
     # Tasks outer, then seeds: a benchmark cut short has whole tasks done, and every algo at its first seeds.
     for env_id in args.tasks:
+        algos = [algo for algo in args.algos if has_section(algo, env_id)]
         for seed in args.seeds:
-            for algo in filter(lambda a: has_section(a, env_id), args.algos):
+            for algo in algos:
                 folder = run_folder(args.runs, algo, env_id, seed)
                 if (folder / RECORD).is_file():
                     continue

@@ -136,7 +136,7 @@ def load_table_runs(json_path: Path | str) -> list[TableRun]:
             result = _summary_result(entry) if "successes" in entry else None
             if "seed_name" in entry:  # a row of one named model (a --runs folder of one seed)
                 seed_results, seed_names = [result], [entry["seed_name"]]
-            models = [entry.get("model")] if seeds is None or len(seeds) == 1 else [s.get("model") for s in seeds]
+            models = [entry.get("model")] if seeds is None else [s.get("model") for s in seeds]
             runs.append(TableRun(entry["method"], float(entry["zeta"]), result, entry.get("skipped"),
                                  entry.get("label"), seed_results, seed_names,
                                  entry.get("kept_from", data["command"]), models))

@@ -36,10 +36,19 @@ sys.path.insert(0, str(ROOT))  # run as a plain script
 TASKS = {
     "PendulumNoVel-v1": {"default": 4000},
     "MountainCarContinuousNoVel-v0": {"default": 10000, "ppo_lstm": 30000},
+    "LunarLanderContinuousNoVel-v3": {"default": 20000},
 }
+#: Tasks whose Zoo ppo_lstm hyperparameters are published under an env id the Zoo no longer registers: the Zoo's
+#: section of that id is written as a ``-conf`` file for the registered one (LunarLander moved from v2 to v3).
+ZOO_PPO_LSTM_SECTION = {"LunarLanderContinuousNoVel-v3": "LunarLanderContinuousNoVel-v2"}
+#: (algo, task) -> env steps instead of the config's. The Zoo gives ppo_lstm 5e6 steps on LunarLander, about
+#: 100 min a run on one core here (~840 steps/s); it is run at rtd3's 3e5 steps instead, an equal budget.
+BUDGETS = {("ppo_lstm", "LunarLanderContinuousNoVel-v3"): 300_000}
 #: rl-zoo3's train for ppo_lstm, sb3_plume.zoo's for the others; an algo of this package runs on the tasks its
 #: zoo_configs/<algo>.yml has a section for (rdpg: Pendulum only), ppo_lstm on every task (the Zoo ships them).
 ALGOS = ("rtd3", "rdpg", "ppo_lstm")
+#: One colour per algo in every panel of the curves.
+COLOURS = {"rtd3": "C0", "rdpg": "C2", "ppo_lstm": "C1"}
 #: Deterministic evaluation episodes of every final model (the same for every row).
 EVAL_EPISODES = 10
 #: Episodes per point of the learning curves.
@@ -56,11 +65,24 @@ COLUMNS = ("algo", "env_id", "mean_reward", "std_reward", "n_timesteps", "eval_t
 def train_command(algo: str, env_id: str, seed: int, folder: Path, n_timesteps: int | None = None) -> list[str]:
     """rl-zoo3's own train entry for one run, logging into ``folder``; ``n_timesteps``: instead of the config's."""
     entry = ["-m", "rl_zoo3.train"] if algo == "ppo_lstm" else ["-m", "sb3_plume.zoo", "train"]
+    if algo == "ppo_lstm" and env_id in ZOO_PPO_LSTM_SECTION:
+        entry += ["-conf", str(folder / "ppo_lstm.yml")]
+    n_timesteps = n_timesteps or BUDGETS.get((algo, env_id))
     budget = [] if n_timesteps is None else ["-n", str(n_timesteps)]
     curve_every = TASKS[env_id].get(algo, TASKS[env_id]["default"])
     return [sys.executable, *entry, "--algo", algo, "--env", env_id, "--seed", str(seed), "-f", str(folder),
             "--eval-freq", str(curve_every), "--eval-episodes", str(CURVE_EPISODES),
             "--n-eval-envs", "1", "--num-threads", "1", *budget]
+
+
+def write_zoo_ppo_lstm_conf(env_id: str, folder: Path) -> None:
+    """The Zoo's shipped ppo_lstm hyperparameters of ``env_id``'s older id, as a ``-conf`` file for ``env_id``."""
+    import rl_zoo3
+    import yaml
+
+    shipped = yaml.safe_load((Path(rl_zoo3.__file__).parent / "hyperparams" / "ppo_lstm.yml").read_text())
+    section = dict(shipped[ZOO_PPO_LSTM_SECTION[env_id]])
+    (folder / "ppo_lstm.yml").write_text(yaml.safe_dump({env_id: section}))
 
 
 def has_section(algo: str, env_id: str) -> bool:
@@ -88,6 +110,8 @@ def train(algo: str, env_id: str, seed: int, folder: Path, n_timesteps: int | No
 
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
+    if algo == "ppo_lstm" and env_id in ZOO_PPO_LSTM_SECTION:
+        write_zoo_ppo_lstm_conf(env_id, folder)
     command = train_command(algo, env_id, seed, folder, n_timesteps)
     environment = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)}
     started = time.perf_counter()
@@ -190,13 +214,18 @@ def plot(curve_data: dict, path: Path) -> None:
     for ax, task in zip(axes[0], tasks, strict=True):
         for (env_id, algo), (steps, mean, std) in sorted(curve_data.items()):
             if env_id == task:
-                ax.plot(steps, mean, label=algo)
-                ax.fill_between(steps, mean - std, mean + std, alpha=0.25)
+                ax.plot(steps, mean, label=algo, color=COLOURS[algo])
+                ax.fill_between(steps, mean - std, mean + std, alpha=0.25, color=COLOURS[algo])
         ax.set(title=task, xlabel="timesteps", ylabel=f"deterministic return ({CURVE_EPISODES} episodes)")
         ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def budgets_shown() -> str:
+    shown = (f"{algo} on {env_id} at {steps:.0e} steps" for (algo, env_id), steps in BUDGETS.items())
+    return ", ".join(shown).replace("e+0", "e")
 
 
 def write_outputs(records: list[dict], runs: Path, out: Path, command: str) -> None:
@@ -207,7 +236,8 @@ def write_outputs(records: list[dict], runs: Path, out: Path, command: str) -> N
               f"one core per run). "
               f"Each row: {EVAL_EPISODES} deterministic episodes per seed of the final model, replayed as rl-zoo3's "
               f"enjoy builds its env, pooled over the seeds; rtd3 and rdpg with zoo_configs/rtd3.yml and rdpg.yml, "
-              f"ppo_lstm with the Zoo's shipped hyperparameters, each at its config's n_timesteps. Wall time: training "
+              f"ppo_lstm with the Zoo's shipped hyperparameters (on LunarLander those of its v2 id), each at its "
+              f"config's n_timesteps except {budgets_shown()}. Wall time: training "
               f"(with its {CURVE_EPISODES}-episode curve evaluations), per run in seed order.\n\n")
     out.with_suffix(".md").write_text(header + markdown_table(rows))
     curve_data = curves(records, runs)

@@ -2,9 +2,20 @@
 
 from __future__ import annotations
 
-import pytest
+from pathlib import Path
 
-from benchmarks.zoo_memory_tasks import COLUMNS, has_section, markdown_table, table_rows
+import pytest
+import yaml
+
+from benchmarks.zoo_memory_tasks import (
+    BUDGETS,
+    COLUMNS,
+    has_section,
+    markdown_table,
+    table_rows,
+    train_command,
+    write_zoo_ppo_lstm_conf,
+)
 
 
 def run(algo: str, seed: int, rewards: list[float]) -> dict:
@@ -31,4 +42,20 @@ def test_the_table_has_the_zoo_columns_and_pools_the_seeds_episodes() -> None:
 def test_each_algo_runs_on_the_tasks_its_zoo_config_has_a_section_for() -> None:
     assert has_section("rtd3", "PendulumNoVel-v1") and has_section("rtd3", "MountainCarContinuousNoVel-v0")
     assert has_section("rdpg", "PendulumNoVel-v1") and not has_section("rdpg", "MountainCarContinuousNoVel-v0")
+    assert has_section("rtd3", "LunarLanderContinuousNoVel-v3")
+    assert not has_section("rdpg", "LunarLanderContinuousNoVel-v3")
     assert has_section("ppo_lstm", "MountainCarContinuousNoVel-v0")  # the Zoo's own hyperparameters
+
+
+def test_ppo_lstm_on_lunar_lander_trains_on_the_zoos_section_of_its_older_id(tmp_path: Path) -> None:
+    """The Zoo publishes ppo_lstm on LunarLanderContinuousNoVel-v2 only; the run names the v3 id it registers."""
+    import rl_zoo3
+
+    write_zoo_ppo_lstm_conf("LunarLanderContinuousNoVel-v3", tmp_path)
+    written = yaml.safe_load((tmp_path / "ppo_lstm.yml").read_text())
+    shipped = yaml.safe_load((Path(rl_zoo3.__file__).parent / "hyperparams" / "ppo_lstm.yml").read_text())
+    assert written == {"LunarLanderContinuousNoVel-v3": shipped["LunarLanderContinuousNoVel-v2"]}
+    command = train_command("ppo_lstm", "LunarLanderContinuousNoVel-v3", 0, tmp_path)
+    assert command[command.index("-conf") + 1] == str(tmp_path / "ppo_lstm.yml")
+    assert command[command.index("-n") + 1] == str(BUDGETS[("ppo_lstm", "LunarLanderContinuousNoVel-v3")])
+    assert "-conf" not in train_command("ppo_lstm", "PendulumNoVel-v1", 0, tmp_path)  # the Zoo has that id

@@ -80,3 +80,19 @@ MountainCarContinuousNoVel-v0:
   learning_starts: 1000         # one episode of uniform actions: the OU noise explores better than they do
   noise_type: ornstein-uhlenbeck
   noise_std: 0.5
+
+# Lunar landing from positions and angles alone. The Zoo's td3 settings on the unmasked LunarLanderContinuous-v3
+# (3e5 steps, gamma 0.98, 2e5 transitions, 1e4 random steps, N(0, 0.1) noise) with the preset's 64-unit heads
+# (256 x 256 heads ran 30 env steps/s against 105 with 64 units at one update per 2 env steps, on one core beside a
+# second job). Velocities are differences of two observations: 16-step windows after an 8-step burn-in hold the
+# memory the task needs. One update per 4 env steps, as on the car, keeps a run near half an hour on one core.
+LunarLanderContinuousNoVel-v3:
+  <<: *memory-task
+  n_timesteps: !!float 3e5     # the Zoo's td3 budget on LunarLanderContinuous-v3
+  gamma: 0.98
+  buffer_size: 200000
+  learning_starts: 10000
+  sequence_length: 16
+  burn_in: 8
+  train_freq: [200, "step"]    # 50 gradient steps per 200 env steps
+  gradient_steps: 50

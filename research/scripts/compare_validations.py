@@ -9,7 +9,8 @@ run from the same trial seed (trial i of a cell has seed ``seed + i`` whatever t
 ``--by-zeta`` also prints the difference over the cells of each turbulence (the cells named "zeta = Z", with any wind),
 ``--by-wind`` over the cells of each wind direction (a compass run's "zeta = Z, wind +A deg").
 A MODEL may name several entries, comma-separated (the seeds of one recipe): each trial's outcome is then the number
-of them that succeeded, so two recipes of three seeds each compare trial by trial over the same trials.
+of them that succeeded, so two recipes of three seeds each compare trial by trial over the same trials. Seeds run
+into separate JSONs on the same trials: as many comma-separated JSONs as models, paired in order.
 """
 
 from __future__ import annotations
@@ -25,9 +26,16 @@ from sb3_plume.experiments.aggregate import paired_difference
 def cell_outcomes(path: str, model: str, first: int | None = None) -> dict[str, list[int]]:
     """Per-trial outcomes of ``model``'s entry, cell by cell (the first ``first`` of each cell); for several models
     (comma-separated), per trial the number of them that succeeded."""
+    if "," in path:  # one JSON per model
+        paths, models = path.split(","), split_models(model)
+        if len(paths) != len(models):
+            raise SystemExit(f"{len(paths)} JSONs ({path}) need as many comma-separated models, got {len(models)}")
+        parts = [cell_outcomes(p, m, first) for p, m in zip(paths, models, strict=True)]
+        return {cell: [sum(trial) for trial in zip(*(p[cell] for p in parts), strict=True)] for cell in parts[0]}
     data = json.loads(Path(path).read_text())
-    if "," in model:
-        parts = [cell_outcomes(path, name, first) for name in model.split(",")]
+    names = [e["model"] for e in data["models"]]
+    if "," in model and model not in names:  # a navigator's JSON parameters hold commas too
+        parts = [cell_outcomes(path, name, first) for name in split_models(model)]
         return {cell: [sum(trial) for trial in zip(*(p[cell] for p in parts), strict=True)] for cell in parts[0]}
     entry = next((e for e in data["models"] if e["model"] == model), None)
     if entry is None:
@@ -38,6 +46,19 @@ def cell_outcomes(path: str, model: str, first: int | None = None) -> dict[str, 
         if short:
             raise SystemExit(f"{path}: --first {first}: cells {short} hold fewer trials")
     return {name: cell["outcomes"][:first] for name, cell in cells.items()}
+
+
+def split_models(models: str) -> list[str]:
+    """'a.zip,b.zip' -> ['a.zip', 'b.zip']; a navigator's JSON parameters (commas inside braces) stay whole."""
+    parts, depth, current = [], 0, ""
+    for char in models:
+        depth += {"{": 1, "}": -1}.get(char, 0)
+        if char == "," and depth == 0:
+            parts.append(current)
+            current = ""
+        else:
+            current += char
+    return [*parts, current]
 
 
 def zeta_of(cell: str) -> str:

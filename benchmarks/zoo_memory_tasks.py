@@ -65,7 +65,7 @@ COLUMNS = ("algo", "env_id", "mean_reward", "std_reward", "n_timesteps", "eval_t
 def train_command(algo: str, env_id: str, seed: int, folder: Path, n_timesteps: int | None = None) -> list[str]:
     """rl-zoo3's own train entry for one run, logging into ``folder``; ``n_timesteps``: instead of the config's."""
     entry = ["-m", "rl_zoo3.train"] if algo == "ppo_lstm" else ["-m", "sb3_plume.zoo", "train"]
-    if algo == "ppo_lstm" and env_id in ZOO_PPO_LSTM_SECTION:
+    if needs_zoo_conf(algo, env_id):
         entry += ["-conf", str(folder / "ppo_lstm.yml")]
     n_timesteps = n_timesteps or BUDGETS.get((algo, env_id))
     budget = [] if n_timesteps is None else ["-n", str(n_timesteps)]
@@ -73,6 +73,11 @@ def train_command(algo: str, env_id: str, seed: int, folder: Path, n_timesteps: 
     return [sys.executable, *entry, "--algo", algo, "--env", env_id, "--seed", str(seed), "-f", str(folder),
             "--eval-freq", str(curve_every), "--eval-episodes", str(CURVE_EPISODES),
             "--n-eval-envs", "1", "--num-threads", "1", *budget]
+
+
+def needs_zoo_conf(algo: str, env_id: str) -> bool:
+    """Whether the run trains on a ``-conf`` file written by write_zoo_ppo_lstm_conf."""
+    return algo == "ppo_lstm" and env_id in ZOO_PPO_LSTM_SECTION
 
 
 def write_zoo_ppo_lstm_conf(env_id: str, folder: Path) -> None:
@@ -110,7 +115,7 @@ def train(algo: str, env_id: str, seed: int, folder: Path, n_timesteps: int | No
 
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
-    if algo == "ppo_lstm" and env_id in ZOO_PPO_LSTM_SECTION:
+    if needs_zoo_conf(algo, env_id):
         write_zoo_ppo_lstm_conf(env_id, folder)
     command = train_command(algo, env_id, seed, folder, n_timesteps)
     environment = {**os.environ, "OMP_NUM_THREADS": "1", "PYTHONPATH": str(ROOT)}

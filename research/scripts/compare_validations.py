@@ -30,22 +30,25 @@ def cell_outcomes(path: str, model: str, first: int | None = None) -> dict[str, 
         paths, models = path.split(","), split_models(model)
         if len(paths) != len(models):
             raise SystemExit(f"{len(paths)} JSONs ({path}) need as many comma-separated models, got {len(models)}")
-        parts = [cell_outcomes(p, m, first) for p, m in zip(paths, models, strict=True)]
-        return {cell: [sum(trial) for trial in zip(*(p[cell] for p in parts), strict=True)] for cell in parts[0]}
+        return successes_per_trial([cell_outcomes(p, m, first) for p, m in zip(paths, models, strict=True)])
     data = json.loads(Path(path).read_text())
     names = [e["model"] for e in data["models"]]
     if "," in model and model not in names:  # a navigator's JSON parameters hold commas too
-        parts = [cell_outcomes(path, name, first) for name in split_models(model)]
-        return {cell: [sum(trial) for trial in zip(*(p[cell] for p in parts), strict=True)] for cell in parts[0]}
+        return successes_per_trial([cell_outcomes(path, name, first) for name in split_models(model)])
     entry = next((e for e in data["models"] if e["model"] == model), None)
     if entry is None:
-        raise SystemExit(f"{path}: no model {model!r}; it holds {[e['model'] for e in data['models']]}")
+        raise SystemExit(f"{path}: no model {model!r}; it holds {names}")
     cells = entry["cells"]
     if first is not None:
         short = [name for name, cell in cells.items() if len(cell["outcomes"]) < first]
         if short:
             raise SystemExit(f"{path}: --first {first}: cells {short} hold fewer trials")
     return {name: cell["outcomes"][:first] for name, cell in cells.items()}
+
+
+def successes_per_trial(parts: list[dict[str, list[int]]]) -> dict[str, list[int]]:
+    """Several models' outcomes on the same trials -> per trial the number of them that succeeded."""
+    return {cell: [sum(trial) for trial in zip(*(p[cell] for p in parts), strict=True)] for cell in parts[0]}
 
 
 def split_models(models: str) -> list[str]:

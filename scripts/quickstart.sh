@@ -6,9 +6,17 @@
 #   2. zoo_configs/rtd3_wind_frame_search.yml: 6,000 episodes more from its weights, searching for the plume itself.
 # Then its compass-protocol results (8 wind directions x zeta 2, 5, 6) beside the shipped rtd3 agent and tuned
 # surge-cast, and its Table-protocol results beside the shipped agents (runs/quickstart/compass.md, tables.md).
-# Extra arguments go to both `sb3_plume train` calls: e.g. --seed 7, --resume after an interruption.
+# Extra arguments go to both `sb3_plume train` calls: e.g. --seed 7, --resume after an interruption (not --output).
 set -euo pipefail
 cd "$(dirname "$0")/.."
+for arg in "$@"; do
+    # Both parts write their own folder under runs/quickstart; one --output would point them at the same one.
+    if [[ "$arg" == --output || "$arg" == --output=* ]]; then
+        echo "quickstart.sh: --output is not accepted (the two parts write runs/quickstart/tracker and .../search);" \
+             "run sb3_plume train yourself for another folder" >&2
+        exit 2
+    fi
+done
 ./scripts/setup.sh
 out=runs/quickstart
 start=$(date +%s)

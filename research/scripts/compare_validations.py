@@ -7,7 +7,8 @@ trial, and the difference (A - B) is printed with its 95 % paired bootstrap inte
 ``--first N`` pairs the first N trials of every cell only: a run with N trials per cell shares its trials with a longer
 run from the same trial seed (trial i of a cell has seed ``seed + i`` whatever the count), so the two can be compared.
 ``--by-zeta`` also prints the difference over the cells of each turbulence (the cells named "zeta = Z", with any wind),
-``--by-wind`` over the cells of each wind direction (a compass run's "zeta = Z, wind +A deg").
+``--by-wind`` over the cells of each wind direction (a compass run's "zeta = Z, wind +A deg"). ``--times`` adds each
+side's mean search time over its successes to every line (the cells' means weighted by their successes).
 A MODEL may name several entries, comma-separated (the seeds of one recipe): each trial's outcome is then the number
 of them that succeeded, so two recipes of three seeds each compare trial by trial over the same trials. Seeds run
 into separate JSONs on the same trials: as many comma-separated JSONs as models, paired in order.
@@ -23,27 +24,46 @@ from pathlib import Path
 from sb3_plume.experiments.aggregate import paired_difference
 
 
-def cell_outcomes(path: str, model: str, first: int | None = None) -> dict[str, list[int]]:
-    """Per-trial outcomes of ``model``'s entry, cell by cell (the first ``first`` of each cell); for several models
-    (comma-separated), per trial the number of them that succeeded."""
+def model_entries(path: str, model: str) -> list[dict]:
+    """The validation entries that ``model`` names in ``path``: one, or one per comma-separated model (in one JSON,
+    or in as many comma-separated JSONs)."""
     if "," in path:  # one JSON per model
         paths, models = path.split(","), split_models(model)
         if len(paths) != len(models):
             raise SystemExit(f"{len(paths)} JSONs ({path}) need as many comma-separated models, got {len(models)}")
-        return successes_per_trial([cell_outcomes(p, m, first) for p, m in zip(paths, models, strict=True)])
+        return [entry for p, m in zip(paths, models, strict=True) for entry in model_entries(p, m)]
     data = json.loads(Path(path).read_text())
     names = [e["model"] for e in data["models"]]
-    if "," in model and model not in names:  # a navigator's JSON parameters hold commas too
-        return successes_per_trial([cell_outcomes(path, name, first) for name in split_models(model)])
-    entry = next((e for e in data["models"] if e["model"] == model), None)
-    if entry is None:
-        raise SystemExit(f"{path}: no model {model!r}; it holds {names}")
-    cells = entry["cells"]
-    if first is not None:
-        short = [name for name, cell in cells.items() if len(cell["outcomes"]) < first]
-        if short:
-            raise SystemExit(f"{path}: --first {first}: cells {short} hold fewer trials")
-    return {name: cell["outcomes"][:first] for name, cell in cells.items()}
+    wanted = split_models(model) if "," in model and model not in names else [model]  # a navigator's JSON has commas
+    missing = [name for name in wanted if name not in names]
+    if missing:
+        raise SystemExit(f"{path}: no model {missing[0]!r}; it holds {names}")
+    return [next(e for e in data["models"] if e["model"] == name) for name in wanted]
+
+
+def cell_outcomes(path: str, model: str, first: int | None = None) -> dict[str, list[int]]:
+    """Per-trial outcomes of ``model``'s entry, cell by cell (the first ``first`` of each cell); for several models
+    (comma-separated), per trial the number of them that succeeded."""
+    parts = []
+    for entry in model_entries(path, model):
+        cells = entry["cells"]
+        if first is not None:
+            short = [name for name, cell in cells.items() if len(cell["outcomes"]) < first]
+            if short:
+                raise SystemExit(f"{path}: --first {first}: cells {short} hold fewer trials")
+        parts.append({name: cell["outcomes"][:first] for name, cell in cells.items()})
+    return parts[0] if len(parts) == 1 else successes_per_trial(parts)
+
+
+def mean_time(path: str, model: str, cells: list[str]) -> float:
+    """Mean search time (s) over the successes of ``model``'s entry (several: pooled) in ``cells``; NaN without any."""
+    found = seconds = 0.0
+    for entry in model_entries(path, model):
+        for cell in cells:
+            successes = entry["cells"][cell]["successes"]
+            found += successes
+            seconds += successes * (entry["cells"][cell]["mean_search_time"] or 0.0)
+    return seconds / found if found else float("nan")
 
 
 def successes_per_trial(parts: list[dict[str, list[int]]]) -> dict[str, list[int]]:
@@ -95,19 +115,28 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--first", type=whole_number, help="pair the first N trials of every cell only")
     parser.add_argument("--by-zeta", action="store_true", help="also the difference per turbulence")
     parser.add_argument("--by-wind", action="store_true", help="also the difference per wind direction")
+    parser.add_argument("--times", action="store_true", help="also each side's mean search time over its successes")
     args = parser.parse_args(argv)
     a = cell_outcomes(args.a_json, args.model_a, args.first)
     b = cell_outcomes(args.b_json, args.model_b, args.first)
     if list(a) != list(b) or [len(v) for v in a.values()] != [len(v) for v in b.values()]:
         raise SystemExit(f"different protocols: cells {list(a)} ({sum(map(len, a.values()))} trials) and {list(b)} "
                          f"({sum(map(len, b.values()))})")
+
+    def times(cells: list[str]) -> str:
+        if not args.times or args.first is not None:  # the cells' mean times are over all their trials
+            return ""
+        return (f"; mean search time {mean_time(args.a_json, args.model_a, cells):.1f} s against "
+                f"{mean_time(args.b_json, args.model_b, cells):.1f} s")
+
     print(difference_line(f"{args.model_a} - {args.model_b}", [o for v in a.values() for o in v],
-                          [o for v in b.values() for o in v]))
+                          [o for v in b.values() for o in v]) + times(list(a)))
     for wanted, group_of in ((args.by_zeta, zeta_of), (args.by_wind, wind_of)):
         if wanted:
             for group in dict.fromkeys(group_of(cell) for cell in a):
                 cells = [cell for cell in a if group_of(cell) == group]
-                print(difference_line(f"  {group}", [o for c in cells for o in a[c]], [o for c in cells for o in b[c]]))
+                print(difference_line(f"  {group}", [o for c in cells for o in a[c]], [o for c in cells for o in b[c]])
+                      + times(cells))
     return 0
 
 

@@ -5,12 +5,13 @@
     python research/scripts/trial_outcomes.py A.json --positions-at 10 20 30 40  # robots' places at 10-40 s
     python research/scripts/trial_outcomes.py A.json --failures  # each failed trial: closest approach, upwind reach
 
-Per file: successes; the outcomes (found, timeout, left_area); the trials that never detected odour; which wall
-each exit crossed; and, over the successful trials, the mean time of the first detection, the straight-line
-distance (m) from the robot's position then to the source and the mean time (s) from then to the source; over the
-timeouts, the mean closest approach to the source and the mean distance at the end (m): a robot that came within a
-few metres and timed out lost the plume by the source, one that never came close lost it on the way. The
-files need their trajectories (do not pass ``--no-trajectories``). With ``--versus B.json`` (the same command
+Per file: successes; the outcomes (found, timeout, left_area); the trials that never detected odour; which wall each
+exit crossed, and the exits' median first detection, end time and last heading; and, over the successful trials, the
+mean time of the first detection, the straight-line distance (m) from the robot's position then to the source and
+the mean time (s) from then to the source; over the timeouts, the mean closest approach to the source and the mean
+distance at the end (m): a robot that came within a few metres and timed out lost the plume by the source, one that
+never came close lost it on the way.
+The files need their trajectories (do not pass ``--no-trajectories``). With ``--versus B.json`` (the same command
 with another method: the same trial seeds) it also counts the trials by (outcome in A, outcome in B). With
 ``--positions-at T...`` it adds the mean position (m) of the robots T s after their start and their mean distance
 (m) to the source then (a trial that ended before T counts where it ended): which way a search goes first. With
@@ -58,6 +59,21 @@ def distances_to_source(trial: dict) -> np.ndarray:
     return np.hypot(*(np.asarray(trial["trajectory"], dtype=float) - np.asarray(trial["source"])).T)
 
 
+def exit_medians(exits: list[dict]) -> list[float | None] | None:
+    """Over the trials that left the area: the medians of the first detection (None if fewer than half detected),
+    of the end time and of the heading of the last 15 s of the path (deg from +x: which way they were going)."""
+    if not exits:
+        return None
+    detections = sorted(t["first_detection_time"] for t in exits if t["first_detection_time"] is not None)
+    headings = []
+    for t in exits:
+        path = np.asarray(t["trajectory"], dtype=float)
+        step = path[-1] - path[max(len(path) - 16, 0)]
+        headings.append(np.degrees(np.arctan2(step[1], step[0])))
+    detection = float(np.median(detections)) if 2 * len(detections) >= len(exits) else None
+    return [detection, float(np.median([t["end_time"] for t in exits])), round(float(np.median(headings)), 1)]
+
+
 def summarise(result: dict, x_range, y_range, seconds: list[float] = ()) -> dict:
     trials = result["trials"]
     if any(t.get("trajectory") is None for t in trials):
@@ -70,12 +86,13 @@ def summarise(result: dict, x_range, y_range, seconds: list[float] = ()) -> dict
             distance = float(np.hypot(*(path[k] - np.asarray(t["source"]))))
             after.append((t["first_detection_time"], distance, t["search_time"] - t["first_detection_time"]))
     timeouts = [distances_to_source(t) for t in trials if t["outcome"] == "timeout"]
+    exits = [t for t in trials if t["outcome"] == "left_area"]
     return {
         "successes": f"{result['successes']}/{result['episodes']}",
         "outcomes": dict(Counter(t["outcome"] for t in trials)),
         "never detected": sum(t["first_detection_time"] is None for t in trials),
-        "exits by wall": dict(Counter(exit_wall(t["trajectory"][-1], x_range, y_range)
-                                      for t in trials if t["outcome"] == "left_area")),
+        "exits by wall": dict(Counter(exit_wall(t["trajectory"][-1], x_range, y_range) for t in exits)),
+        "exits: median first detection (s), end time (s), heading over the last 15 s (deg)": exit_medians(exits),
         "successes: mean first detection (s), distance then (m), time after (s)":
             [round(float(v), 1) for v in np.mean(after, axis=0)] if after else None,
         "timeouts: mean closest approach, distance at the end (m)":

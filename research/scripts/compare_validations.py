@@ -24,9 +24,10 @@ from pathlib import Path
 from sb3_plume.experiments.aggregate import paired_difference
 
 
-def model_entries(path: str, model: str) -> list[dict]:
-    """The validation entries that ``model`` names in ``path``: one, or one per comma-separated model (in one JSON,
-    or in as many comma-separated JSONs)."""
+def model_entries(path: str, model: str) -> list[tuple[str, dict]]:
+    """The validation entries that ``model`` names in ``path``, each with the JSON it came from: one, or one per
+    comma-separated model (in one JSON, or in as many comma-separated JSONs). Read once per side: the outcomes and
+    the mean times below both come from them."""
     if "," in path:  # one JSON per model
         paths, models = path.split(","), split_models(model)
         if len(paths) != len(models):
@@ -38,14 +39,14 @@ def model_entries(path: str, model: str) -> list[dict]:
     missing = [name for name in wanted if name not in names]
     if missing:
         raise SystemExit(f"{path}: no model {missing[0]!r}; it holds {names}")
-    return [next(e for e in data["models"] if e["model"] == name) for name in wanted]
+    return [(path, next(e for e in data["models"] if e["model"] == name)) for name in wanted]
 
 
-def cell_outcomes(path: str, model: str, first: int | None = None) -> dict[str, list[int]]:
-    """Per-trial outcomes of ``model``'s entry, cell by cell (the first ``first`` of each cell); for several models
-    (comma-separated), per trial the number of them that succeeded."""
+def cell_outcomes(entries: list[tuple[str, dict]], first: int | None = None) -> dict[str, list[int]]:
+    """Per-trial outcomes of one entry, cell by cell (the first ``first`` of each cell); for several entries, per
+    trial the number of them that succeeded."""
     parts = []
-    for entry in model_entries(path, model):
+    for path, entry in entries:
         cells = entry["cells"]
         if first is not None:
             short = [name for name, cell in cells.items() if len(cell["outcomes"]) < first]
@@ -55,10 +56,10 @@ def cell_outcomes(path: str, model: str, first: int | None = None) -> dict[str, 
     return parts[0] if len(parts) == 1 else successes_per_trial(parts)
 
 
-def mean_time(path: str, model: str, cells: list[str]) -> float:
-    """Mean search time (s) over the successes of ``model``'s entry (several: pooled) in ``cells``; NaN without any."""
+def mean_time(entries: list[tuple[str, dict]], cells: list[str]) -> float:
+    """Mean search time (s) over the successes of the entries (several: pooled) in ``cells``; NaN without any."""
     found = seconds = 0.0
-    for entry in model_entries(path, model):
+    for _, entry in entries:
         for cell in cells:
             successes = entry["cells"][cell]["successes"]
             found += successes
@@ -117,8 +118,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--by-wind", action="store_true", help="also the difference per wind direction")
     parser.add_argument("--times", action="store_true", help="also each side's mean search time over its successes")
     args = parser.parse_args(argv)
-    a = cell_outcomes(args.a_json, args.model_a, args.first)
-    b = cell_outcomes(args.b_json, args.model_b, args.first)
+    entries_a, entries_b = model_entries(args.a_json, args.model_a), model_entries(args.b_json, args.model_b)
+    a, b = cell_outcomes(entries_a, args.first), cell_outcomes(entries_b, args.first)
     if list(a) != list(b) or [len(v) for v in a.values()] != [len(v) for v in b.values()]:
         raise SystemExit(f"different protocols: cells {list(a)} ({sum(map(len, a.values()))} trials) and {list(b)} "
                          f"({sum(map(len, b.values()))})")
@@ -126,8 +127,7 @@ def main(argv: list[str] | None = None) -> int:
     def times(cells: list[str]) -> str:
         if not args.times or args.first is not None:  # the cells' mean times are over all their trials
             return ""
-        return (f"; mean search time {mean_time(args.a_json, args.model_a, cells):.1f} s against "
-                f"{mean_time(args.b_json, args.model_b, cells):.1f} s")
+        return f"; mean search time {mean_time(entries_a, cells):.1f} s against {mean_time(entries_b, cells):.1f} s"
 
     print(difference_line(f"{args.model_a} - {args.model_b}", [o for v in a.values() for o in v],
                           [o for v in b.values() for o in v]) + times(list(a)))
